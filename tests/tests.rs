@@ -1,1 +1,7 @@
-mod placeholder {}
+//! Integration tests of the `vismatch` facade and binary: one test binary,
+//! modules by subject (ripgrep's layout).
+
+mod util;
+
+mod cli;
+mod operator;

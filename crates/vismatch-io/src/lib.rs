@@ -1,1 +1,202 @@
-//! placeholder until the crate lands
+//! Picture input and output for vismatch: RADIANCE, OpenEXR and PFM in;
+//! PNG, JPEG, TIFF, RADIANCE, OpenEXR and PFM out.
+//!
+//! # Where do I start
+//!
+//! [`read_picture`] opens any supported high-dynamic-range file (the format is recognised by
+//! its first bytes, not its name) and returns an [`HdrPicture`]: linear `f32` RGB (or XYZ)
+//! pixels, top row first, plus the [`PictureInfo`] a tone-mapping operator needs (RADIANCE's
+//! `EXPOSURE=`, `PRIMARIES=`, `VIEW=`, ...). [`write_picture`] writes a result, choosing the
+//! encoding with [`OutputFormat`] and [`WriteOptions`]; it replaces the target atomically.
+//!
+//! ```
+//! use vismatch_io::{read_picture, write_picture, Limits, OutputFormat, WriteOptions};
+//!
+//! let dir = tempfile::tempdir()?;
+//! let path = dir.path().join("scene.hdr");
+//! // A 2×3 picture: the top row bright, the bottom row dim.
+//! let pixels = ndarray::Array3::from_shape_fn((2, 3, 3), |(row, _, _)| if row == 0 { 100.0 } else { 0.5 });
+//! let opts = WriteOptions { header_lines: vec!["EXPOSURE=2".into()], ..WriteOptions::default() };
+//! write_picture(&path, pixels.view(), OutputFormat::Radiance, &opts)?;
+//!
+//! let picture = read_picture(&path, &Limits::default())?;
+//! assert_eq!((picture.width(), picture.height()), (3, 2));
+//! assert_eq!(picture.info.exposure, 2.0);
+//! assert!((picture.pixels[[0, 0, 0]] / 100.0 - 1.0).abs() < 0.01); // RGBE keeps ~1%
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Hostile input
+//!
+//! Readers never panic on bad data: they return [`IoError::Invalid`] (corrupt, truncated,
+//! garbage), [`IoError::Unsupported`] (well-formed but not handled) or [`IoError::Limits`]
+//! (the header declares more pixels or memory than [`Limits`] allow; checked before anything
+//! is allocated).
+//!
+//! # Wording
+//!
+//! - *Orientation*: RADIANCE stores scanlines in any of eight orders (`-Y N +X M` is top to
+//!   bottom, left to right); this crate always returns row 0 = top, column 0 = left.
+//! - *Raw values*: pixels as stored. RADIANCE's `EXPOSURE=` is reported, not divided out.
+
+mod atomic;
+mod error;
+mod ldr;
+mod limits;
+mod openexr;
+mod pfm;
+mod primaries;
+mod radiance;
+mod rgbe;
+mod write;
+
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+
+pub use error::{IoError, LimitKind};
+pub use ldr::srgb_encode;
+pub use limits::Limits;
+pub use openexr::read_exr;
+pub use pfm::{read_pfm, write_pfm};
+pub use primaries::Primaries;
+pub use radiance::{read_radiance, write_radiance};
+pub use write::{write_picture, OutputFormat, WriteOptions};
+
+/// The file format a picture was read from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PictureFormat {
+    /// RADIANCE `FORMAT=32-bit_rle_rgbe` (also assumed when there is no FORMAT= line).
+    RadianceRgbe,
+    /// RADIANCE `FORMAT=32-bit_rle_xyze`: the pixels are CIE XYZ.
+    RadianceXyze,
+    /// OpenEXR.
+    OpenExr,
+    /// Portable float map.
+    Pfm,
+}
+
+impl PictureFormat {
+    /// A short stable name for reports: `radiance-rgbe`, `radiance-xyze`, `openexr`, `pfm`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::RadianceRgbe => "radiance-rgbe",
+            Self::RadianceXyze => "radiance-xyze",
+            Self::OpenExr => "openexr",
+            Self::Pfm => "pfm",
+        }
+    }
+}
+
+/// What the three channels of a picture hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum ColorEncoding {
+    /// Linear RGB in the picture's [`Primaries`] (RADIANCE's when none are given).
+    #[default]
+    Rgb,
+    /// CIE XYZ.
+    Xyz,
+}
+
+/// Everything a picture's header says besides its pixels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PictureInfo {
+    /// The format the picture was read from.
+    pub format: PictureFormat,
+    /// Whether the pixels are RGB or XYZ.
+    pub encoding: ColorEncoding,
+    /// The product of every `EXPOSURE=` line (1.0 if none): the stored values are the
+    /// original ones times this.
+    pub exposure: f64,
+    /// The product of every `COLORCORR=` line ([1, 1, 1] if none).
+    pub color_correction: [f64; 3],
+    /// The `PRIMARIES=` line or OpenEXR `chromaticities` attribute, if any.
+    pub primaries: Option<Primaries>,
+    /// The product of every `PIXASPECT=` line (height/width of a pixel; 1.0 if none).
+    pub pixel_aspect: f64,
+    /// The `VIEW=` option strings concatenated in order (later options override earlier
+    /// ones, as in RADIANCE), if any.
+    pub view: Option<String>,
+    /// Every other header line in order (not the `#?` magic, `FORMAT=`, `EXPOSURE=`,
+    /// `COLORCORR=`, `PRIMARIES=`, `PIXASPECT=` or `VIEW=`), without its newline, so it can be
+    /// echoed into an output header.
+    pub other_lines: Vec<String>,
+}
+
+impl PictureInfo {
+    /// The header of a picture in `format` that says nothing more: exposure 1, no primaries.
+    pub fn new(format: PictureFormat) -> Self {
+        Self {
+            format,
+            encoding: if format == PictureFormat::RadianceXyze {
+                ColorEncoding::Xyz
+            } else {
+                ColorEncoding::Rgb
+            },
+            exposure: 1.0,
+            color_correction: [1.0; 3],
+            primaries: None,
+            pixel_aspect: 1.0,
+            view: None,
+            other_lines: Vec::new(),
+        }
+    }
+}
+
+/// A decoded high-dynamic-range picture.
+#[derive(Clone, Debug)]
+pub struct HdrPicture {
+    /// Shape `(height, width, 3)`, standard layout, row 0 = top, column 0 = left, values raw
+    /// as stored. Luminance-only and grey inputs are replicated to three channels; alpha is
+    /// dropped.
+    pub pixels: ndarray::Array3<f32>,
+    /// The header.
+    pub info: PictureInfo,
+}
+
+impl HdrPicture {
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.pixels.dim().1
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.pixels.dim().0
+    }
+}
+
+/// Reads a RADIANCE, OpenEXR or PFM picture, recognised by its first bytes (`#?`, the EXR
+/// magic 76 2f 31 01, `PF`/`Pf`) whatever its extension.
+///
+/// LDR files (PNG, JPEG, TIFF) are [`IoError::Unsupported`]: they carry no luminance.
+pub fn read_picture(path: &Path, limits: &Limits) -> Result<HdrPicture, IoError> {
+    let mut reader = BufReader::with_capacity(1 << 16, File::open(path)?);
+    let head = reader.fill_buf()?;
+    let starts = |magic: &[u8]| head.starts_with(magic);
+    if starts(b"#?") {
+        read_radiance(reader, limits)
+    } else if starts(&[0x76, 0x2f, 0x31, 0x01]) {
+        drop(reader);
+        read_exr(path, limits)
+    } else if starts(b"PF") || starts(b"Pf") {
+        read_pfm(reader, limits)
+    } else if head.is_empty() {
+        Err(IoError::Invalid("empty file".into()))
+    } else {
+        let ldr = [
+            (&b"\x89PNG"[..], "PNG"),
+            (&b"\xff\xd8\xff"[..], "JPEG"),
+            (&b"II*\0"[..], "TIFF"),
+            (&b"MM\0*"[..], "TIFF"),
+        ];
+        match ldr.iter().find(|(m, _)| starts(m)) {
+            Some((_, name)) => Err(IoError::Unsupported(format!(
+                "{name} input (8/16-bit, no luminance); use RADIANCE, OpenEXR or PFM"
+            ))),
+            None => Err(IoError::Invalid(
+                "not a RADIANCE, OpenEXR or PFM picture (unknown signature)".into(),
+            )),
+        }
+    }
+}

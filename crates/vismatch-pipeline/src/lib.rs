@@ -1,1 +1,48 @@
-//! placeholder until the crate lands
+//! The visibility-matching tone reproduction operator, composed from the
+//! stage crates in the order of the paper's §6.
+//!
+//! # Where do I start
+//!
+//! [`run`] maps a decoded picture ([`vismatch_io::HdrPicture`]) with a
+//! [`Config`] and returns display values plus a [`Report`] of every
+//! decision. The stages are also public for reuse: [`view`] (directions of
+//! each point of the picture, for every RADIANCE projection and
+//! equirectangular panoramas), [`fovea`] (the 1° foveal image of eq 1),
+//! [`census`] (bad-pixel repair and luminance statistics) and [`display`]
+//! (colour conversion and gamut clipping).
+//!
+//! ```
+//! use ndarray::Array3;
+//! use vismatch_io::{HdrPicture, PictureFormat, PictureInfo};
+//! use vismatch_pipeline::{run, Config, RunOptions, Target};
+//!
+//! // A log ramp from 1 to 10 000 cd/m² across the picture, in RADIANCE units.
+//! let pixels = Array3::<f32>::from_shape_fn((60, 200, 3), |(_, x, _)| {
+//!     10f32.powf(4.0 * x as f32 / 199.0) / 179.0
+//! });
+//! let info = PictureInfo::new(PictureFormat::RadianceRgbe);
+//! let out = run(HdrPicture { pixels, info }, &Config::default(), Target::Srgb, RunOptions::default())?;
+//! // 10⁴:1 does not fit a 100:1 display: the histogram adjustment compresses it.
+//! assert_eq!(out.report.contrast.operator, "histogram");
+//! // Brighter in the world is brighter on the display, and nothing goes black.
+//! let (dark, bright) = (out.pixels[[30, 10, 1]], out.pixels[[30, 190, 1]]);
+//! assert!(bright > dark && dark > 0.0);
+//! # Ok::<(), vismatch_pipeline::PipelineError>(())
+//! ```
+
+pub mod census;
+pub mod config;
+pub mod display;
+pub mod fovea;
+mod num;
+mod operator;
+pub mod report;
+pub mod view;
+
+pub use config::{Compat, Config, ConfigError, Contrast};
+pub use operator::{
+    luminance_coefficients, map_pixels, output_space, run, Mapping, PipelineError, Rendered,
+    RunOptions, Target, WHITE_EFFICACY,
+};
+pub use report::Report;
+pub use view::{Projection, View, ViewOptions};

@@ -1,0 +1,214 @@
+//! Command-line syntax (clap, no I/O) and its resolution into a pipeline
+//! configuration: the two layers of ripgrep's flags.
+
+use clap::{Parser, ValueEnum};
+use std::path::PathBuf;
+use vismatch_io::OutputFormat;
+use vismatch_pipeline::{Compat, Config, Contrast, Projection};
+
+/// Contrast ceiling names on the command line.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum ContrastArg {
+    /// Human threshold-vs-intensity (JND) ceiling, eq 7.
+    Human,
+    /// Linear ceiling, eq 5.
+    Linear,
+    /// Naive histogram equalisation.
+    None,
+}
+
+/// Projection names on the command line.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum ProjectionArg {
+    /// Pinhole camera (RADIANCE -vtv).
+    Perspective,
+    /// Angular fisheye (RADIANCE -vta).
+    Angular,
+    /// Hemispherical fisheye (RADIANCE -vth).
+    Hemispherical,
+    /// Cylindrical panorama (RADIANCE -vtc).
+    Cylindrical,
+    /// Stereographic fisheye (RADIANCE -vts).
+    Planisphere,
+    /// Latitude/longitude panorama (360x180 by default).
+    Equirect,
+}
+
+/// Rule set where the paper and pcond differ.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum CompatArg {
+    /// The paper's constants and rules.
+    Paper,
+    /// pcond's constants and rules.
+    Pcond,
+}
+
+/// Map a high-dynamic-range picture in absolute units (cd/m²) to a display so
+/// that what a person could see in the scene is what they can see on the
+/// screen (Ward Larson, Rushmeier & Piatko 1997).
+#[derive(Debug, Parser)]
+#[command(name = "vismatch", version, about, max_term_width = 100)]
+pub(crate) struct LowArgs {
+    /// Input picture: RADIANCE .hdr/.pic (RGBE or XYZE), OpenEXR .exr or .pfm.
+    pub(crate) input: PathBuf,
+    /// Output picture; the format follows the extension
+    /// (.png .jpg .jpeg .tif .tiff .hdr .exr .pfm).
+    #[arg(short, long, value_name = "OUTPUT")]
+    pub(crate) output: PathBuf,
+    /// Contrast ceiling of the histogram adjustment.
+    #[arg(long, value_enum, default_value = "human")]
+    pub(crate) contrast: ContrastArg,
+    /// Use the linear operator alone.
+    #[arg(long)]
+    pub(crate) linear: bool,
+    /// Exposure of the linear operator in stops: display value = picture
+    /// value × 2^EV (pcond -e). Implies --linear.
+    #[arg(long, value_name = "EV", allow_negative_numbers = true)]
+    pub(crate) exposure: Option<f64>,
+    /// Display white, cd/m².
+    #[arg(long, value_name = "CD", default_value_t = 100.0)]
+    pub(crate) display_max: f64,
+    /// Display dynamic range, white to black.
+    #[arg(long, value_name = "R", default_value_t = 100.0)]
+    pub(crate) display_range: f64,
+    /// Field of view in degrees: H or HxV (V follows from the picture's
+    /// shape when omitted).
+    #[arg(long, value_name = "H[xV]", value_parser = parse_fov)]
+    pub(crate) fov: Option<(f64, Option<f64>)>,
+    /// Projection of the picture.
+    #[arg(long, value_enum)]
+    pub(crate) projection: Option<ProjectionArg>,
+    /// RADIANCE view options, applied over the picture's VIEW= header.
+    #[arg(long, value_name = "OPTIONS", allow_hyphen_values = true)]
+    pub(crate) view: Option<String>,
+    /// cd/m² per unit of R,G,B at EXPOSURE 1 (default 179; 1 for XYZE).
+    #[arg(long, value_name = "K")]
+    pub(crate) luminance_scale: Option<f64>,
+    /// Write the mapping: one `world_cd_m2 display_cd_m2` pair a line at each
+    /// histogram bin centre (pcond -x).
+    #[arg(long, value_name = "PATH")]
+    pub(crate) map: Option<PathBuf>,
+    /// Write the run's report as JSON.
+    #[arg(long, value_name = "PATH")]
+    pub(crate) json: Option<PathBuf>,
+    /// Print the decisions and their reasons on stderr.
+    #[arg(long)]
+    pub(crate) explain: bool,
+    /// Bits per channel for PNG (default 8) and TIFF (default 16).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
+    pub(crate) depth: Option<String>,
+    /// Paper or pcond constants where they differ.
+    #[arg(long, value_enum, default_value = "paper")]
+    pub(crate) compat: CompatArg,
+    /// Refuse pictures with NaN, infinite or negative pixels instead of
+    /// repairing them.
+    #[arg(long)]
+    pub(crate) strict: bool,
+    /// Histogram bins.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub(crate) bins: usize,
+}
+
+fn parse_fov(s: &str) -> Result<(f64, Option<f64>), String> {
+    let num = |t: &str| -> Result<f64, String> {
+        t.trim().parse::<f64>().map_err(|_| format!("'{t}' is not a number of degrees"))
+    };
+    match s.split_once(['x', 'X']) {
+        Some((h, v)) => Ok((num(h)?, Some(num(v)?))),
+        None => Ok((num(s)?, None)),
+    }
+}
+
+/// The resolved invocation.
+#[derive(Debug)]
+pub(crate) struct HiArgs {
+    pub(crate) input: PathBuf,
+    pub(crate) output: PathBuf,
+    pub(crate) format: OutputFormat,
+    pub(crate) config: Config,
+    pub(crate) map: Option<PathBuf>,
+    pub(crate) json: Option<PathBuf>,
+    pub(crate) explain: bool,
+    pub(crate) depth: Option<u8>,
+    pub(crate) strict: bool,
+}
+
+impl LowArgs {
+    /// Resolve into a configuration; errors are argument errors (exit 1).
+    pub(crate) fn resolve(self) -> Result<HiArgs, String> {
+        let format = OutputFormat::from_path(&self.output).ok_or_else(|| {
+            format!(
+                "{}: unknown output format (expected .png .jpg .jpeg .tif .tiff .hdr .pic .exr .pfm)",
+                self.output.display()
+            )
+        })?;
+        let config = Config {
+            compat: match self.compat {
+                CompatArg::Paper => Compat::Paper,
+                CompatArg::Pcond => Compat::Pcond,
+            },
+            contrast: match self.contrast {
+                ContrastArg::Human => Contrast::Human,
+                ContrastArg::Linear => Contrast::Linear,
+                ContrastArg::None => Contrast::None,
+            },
+            linear: self.linear || self.exposure.is_some(),
+            exposure_ev: self.exposure,
+            display_max: self.display_max,
+            display_range: self.display_range,
+            fov: self.fov,
+            projection: self.projection.map(|p| match p {
+                ProjectionArg::Perspective => Projection::Perspective,
+                ProjectionArg::Angular => Projection::Angular,
+                ProjectionArg::Hemispherical => Projection::Hemispherical,
+                ProjectionArg::Cylindrical => Projection::Cylindrical,
+                ProjectionArg::Planisphere => Projection::Planisphere,
+                ProjectionArg::Equirect => Projection::Equirect,
+            }),
+            view: self.view,
+            luminance_scale: self.luminance_scale,
+            bins: self.bins,
+            ..Config::default()
+        };
+        config.validate().map_err(|e| e.to_string())?;
+        if let Some(v) = &config.view {
+            vismatch_pipeline::ViewOptions::parse(v).map_err(|e| format!("--view: {e}"))?;
+        }
+        let depth = self.depth.map(|d| if d == "16" { 16 } else { 8 });
+        Ok(HiArgs {
+            input: self.input,
+            output: self.output,
+            format,
+            config,
+            map: self.map,
+            json: self.json,
+            explain: self.explain,
+            depth,
+            strict: self.strict,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fov_syntax() {
+        assert_eq!(parse_fov("60"), Ok((60.0, None)), "single");
+        assert_eq!(parse_fov("360x180"), Ok((360.0, Some(180.0))), "pair");
+        assert!(parse_fov("wide").is_err(), "not a number");
+    }
+
+    #[test]
+    fn resolves_and_validates() {
+        let low = LowArgs::parse_from(["vismatch", "in.hdr", "-o", "out.png", "--exposure", "-1"]);
+        let hi = low.resolve().unwrap();
+        assert!(hi.config.linear, "exposure implies linear");
+        let low = LowArgs::parse_from(["vismatch", "in.hdr", "-o", "out.gif"]);
+        assert!(low.resolve().unwrap_err().contains("unknown output format"), "bad extension");
+        let low =
+            LowArgs::parse_from(["vismatch", "in.hdr", "-o", "o.png", "--display-range", "1"]);
+        assert!(low.resolve().unwrap_err().contains("expected 1 < range"), "range");
+    }
+}

@@ -1,0 +1,187 @@
+//! `vismatch`: the thin command-line front end of the vismatch pipeline.
+//!
+//! A library so the `vismatch` package's binary is one line and its
+//! integration tests can run the real executable.
+//!
+//! Exit codes: 0 success; 1 bad arguments; 2 unreadable, corrupt or
+//! unsupported input; 3 output could not be written. Errors are one line on
+//! stderr: `vismatch: error: <file>: <what>`.
+
+mod args;
+
+use args::{HiArgs, LowArgs};
+use clap::Parser;
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+use vismatch_io::{read_picture, write_picture, Limits, OutputFormat, WriteOptions};
+use vismatch_pipeline::{report::ms_since, run, PipelineError, RunOptions, Target};
+
+/// A failure, already sorted by exit code.
+enum Failure {
+    /// Exit 1.
+    Usage(String),
+    /// Exit 2: the input.
+    Input(String),
+    /// Exit 3: an output.
+    Output(String),
+}
+
+impl Failure {
+    fn code(&self) -> u8 {
+        match self {
+            Failure::Usage(_) => 1,
+            Failure::Input(_) => 2,
+            Failure::Output(_) => 3,
+        }
+    }
+    fn message(&self) -> &str {
+        match self {
+            Failure::Usage(m) | Failure::Input(m) | Failure::Output(m) => m,
+        }
+    }
+}
+
+/// One line: the error and every cause that adds something.
+fn chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        let t = c.to_string();
+        if !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        src = c.source();
+    }
+    s.replace('\n', " ")
+}
+
+/// Parse the process's arguments, run, and return the exit code.
+pub fn main() -> ExitCode {
+    let low = match LowArgs::try_parse() {
+        Ok(a) => a,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("bad arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("vismatch: error: {first} (see vismatch --help)");
+            return ExitCode::from(1);
+        }
+    };
+    let result = low.resolve().map_err(Failure::Usage).and_then(|hi| execute(&hi));
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("vismatch: error: {}", f.message());
+            ExitCode::from(f.code())
+        }
+    }
+}
+
+/// Check that an output's directory exists before doing any work.
+fn check_output_dir(path: &Path) -> Result<(), Failure> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(Failure::Output(format!(
+            "{}: cannot write: directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    if path.is_dir() {
+        return Err(Failure::Output(format!("{}: cannot write: is a directory", path.display())));
+    }
+    Ok(())
+}
+
+/// Write text next to `path`, then rename it into place, so a failure never
+/// leaves a partial or clobbered file.
+fn write_atomic(path: &Path, text: &str) -> Result<(), Failure> {
+    let fail = |e: std::io::Error| Failure::Output(format!("{}: {}", path.display(), e));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new().prefix(".vismatch-").tempfile_in(dir).map_err(fail)?;
+    tmp.write_all(text.as_bytes()).map_err(fail)?;
+    tmp.persist(path).map_err(|e| fail(e.error))?;
+    Ok(())
+}
+
+fn execute(hi: &HiArgs) -> Result<(), Failure> {
+    let start = Instant::now();
+    for p in std::iter::once(&hi.output).chain(hi.map.iter()).chain(hi.json.iter()) {
+        check_output_dir(p)?;
+    }
+    let t = Instant::now();
+    let input = hi.input.display().to_string();
+    let pic = read_picture(&hi.input, &Limits::default())
+        .map_err(|e| Failure::Input(format!("{input}: {}", chain(&e))))?;
+    let read_ms = ms_since(t);
+    let mut header: Vec<String> = pic.info.other_lines.clone();
+    if let Some(v) = &pic.info.view {
+        header.push(format!("VIEW= {v}"));
+    }
+    let target = if hi.format.is_hdr() { Target::Native } else { Target::Srgb };
+    let mut rendered =
+        run(pic, &hi.config, target, RunOptions { strict: hi.strict }).map_err(|e| match e {
+            PipelineError::Config(_) => Failure::Usage(chain(&e)),
+            _ => Failure::Input(format!("{input}: {}", chain(&e))),
+        })?;
+    let args: Vec<String> = std::env::args().collect();
+    header.push(args.join(" "));
+    let opts = WriteOptions {
+        depth: hi.depth,
+        header_lines: header,
+        primaries: (hi.format == OutputFormat::Radiance || hi.format == OutputFormat::Exr)
+            .then_some(rendered.primaries),
+        ..WriteOptions::default()
+    };
+    let t = Instant::now();
+    write_picture(&hi.output, rendered.pixels.view(), hi.format, &opts)
+        .map_err(|e| Failure::Output(format!("{}: {}", hi.output.display(), chain(&e))))?;
+    let report = &mut rendered.report;
+    report.timings_ms.read = Some(read_ms);
+    report.timings_ms.write = Some(ms_since(t));
+    report.input.path = input;
+    if let Some(m) = &hi.map {
+        let text: String =
+            report.mapping.iter().map(|[w, d]| format!("{w:.6e} {d:.6e}\n")).collect();
+        write_atomic(m, &text)?;
+    }
+    report.timings_ms.total = Some(ms_since(start));
+    if hi.explain {
+        let r = &*report;
+        eprintln!(
+            "vismatch: {} {}x{} ({}), {} view {:.1}°x{:.1}°, fovea {}x{}",
+            r.input.path,
+            r.input.width,
+            r.input.height,
+            r.input.format,
+            r.input.projection,
+            r.input.fov_deg[0],
+            r.input.fov_deg[1],
+            r.fovea.width,
+            r.fovea.height
+        );
+        for d in &r.decisions {
+            eprintln!("vismatch: {d}");
+        }
+    }
+    if let Some(j) = &hi.json {
+        let text = serde_json::to_string_pretty(&*report)
+            .map_err(|e| Failure::Output(format!("{}: {e}", j.display())))?;
+        write_atomic(j, &(text + "\n"))?;
+    }
+    Ok(())
+}

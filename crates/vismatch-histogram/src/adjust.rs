@@ -1,0 +1,257 @@
+//! Histogram adjustment: naive equalisation and the linear and human ceilings (paper eq 2-7,
+//! DESIGN §1.8).
+
+use std::fmt;
+
+use crate::curve::{cumulative, Convergence, ToneCurve};
+use crate::{DisplayRange, HistogramError, LogHistogram};
+
+/// The paper's and `pcond`'s convergence tolerance (`CVRATIO`, pcond3.c): trimming stops when a
+/// pass trims at most this fraction, and no compression is needed once the histogram has shrunk
+/// to it.
+pub const DEFAULT_TOLERANCE: f64 = 0.025;
+
+/// Default pass limit; with the default tolerance the loop provably ends in at most 41 passes
+/// under [`StopRule::OriginalTotal`] and 148 under [`StopRule::CurrentTotal`] (every pass but the
+/// last trims more than 2.5 %, and the loop ends once the total is below 2.5 % of the original).
+pub const DEFAULT_MAX_ITERATIONS: usize = 1000;
+
+/// The bound on the mapping's slope that the histogram is trimmed to.
+#[derive(Clone, Copy, Default)]
+pub enum Ceiling<'a> {
+    /// Naive histogram equalisation (eq 3-4): no ceiling, no trimming.
+    None,
+    /// Never exaggerate contrast beyond the linear operator: f(b) ≤ T·Δb/(ln Ldmax − ln Ldmin)
+    /// (eq 5c); `pcond` without `-s`.
+    #[default]
+    Linear,
+    /// Never make visible what the viewer could not see: dLd/dLw ≤ ΔLt(Ld)/ΔLt(Lw), i.e.
+    /// f(b) ≤ ΔLt(Ld)/ΔLt(Lw) · T·Δb·Lw/((ln Ldmax − ln Ldmin)·Ld) (eq 7c), `pcond -s`. Carries
+    /// the threshold function ΔLt(L) in cd/m² (pass `&vismatch_tvi::threshold`).
+    Human(&'a (dyn Fn(f64) -> f64 + Sync)),
+}
+
+impl fmt::Debug for Ceiling<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::None => "None",
+            Self::Linear => "Linear",
+            Self::Human(_) => "Human(..)",
+        })
+    }
+}
+
+/// When the trimming loop stops (DESIGN §1.8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StopRule {
+    /// The paper: when a pass trims at most `tolerance` of the original total.
+    #[default]
+    OriginalTotal,
+    /// `pcond` since 2021 (`mkbrmap`, pcond3.c): at most `tolerance` of the total at the start of
+    /// the pass.
+    CurrentTotal,
+}
+
+/// Which histogram the final mapping's cumulative distribution comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FinalCumulative {
+    /// The histogram after the last pass's trimming: the paper's reading.
+    #[default]
+    Trimmed,
+    /// The histogram before the last pass's trimming: `pcond`'s `mkbrmap` recomputes its
+    /// cumulative function only at the top of each pass, so its mapping lags one pass behind.
+    BeforeLastPass,
+}
+
+/// Options for [`adjust`]. `Default` is the paper with the linear ceiling.
+#[derive(Debug, Clone, Copy)]
+pub struct AdjustOptions<'a> {
+    /// The slope bound.
+    pub ceiling: Ceiling<'a>,
+    /// Fraction of the total that ends the loop (0.025), in (0, 1).
+    pub tolerance: f64,
+    /// Which total the tolerance is a fraction of.
+    pub stop_rule: StopRule,
+    /// Pass limit, ≥ 1; see [`DEFAULT_MAX_ITERATIONS`].
+    pub max_iterations: usize,
+    /// Which histogram the returned curve is built from.
+    pub final_cumulative: FinalCumulative,
+}
+
+impl Default for AdjustOptions<'_> {
+    fn default() -> Self {
+        Self::paper(Ceiling::Linear)
+    }
+}
+
+impl<'a> AdjustOptions<'a> {
+    /// The paper's algorithm with `ceiling`.
+    #[must_use]
+    pub fn paper(ceiling: Ceiling<'a>) -> Self {
+        Self {
+            ceiling,
+            tolerance: DEFAULT_TOLERANCE,
+            stop_rule: StopRule::OriginalTotal,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
+            final_cumulative: FinalCumulative::Trimmed,
+        }
+    }
+
+    /// `pcond`'s `mkbrmap` with `ceiling`: current-total stopping and the lagging cumulative.
+    #[must_use]
+    pub fn pcond(ceiling: Ceiling<'a>) -> Self {
+        Self {
+            stop_rule: StopRule::CurrentTotal,
+            final_cumulative: FinalCumulative::BeforeLastPass,
+            ..Self::paper(ceiling)
+        }
+    }
+
+    /// Checks the tolerance and the pass limit.
+    pub fn validate(&self) -> Result<(), HistogramError> {
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return Err(HistogramError::InvalidTolerance { tolerance: self.tolerance });
+        }
+        if self.max_iterations == 0 {
+            return Err(HistogramError::InvalidIterationLimit { max_iterations: 0 });
+        }
+        Ok(())
+    }
+}
+
+/// What [`adjust`] found.
+#[derive(Debug, Clone)]
+pub enum Adjustment {
+    /// The trimmed histogram's mapping.
+    Compressed {
+        /// The mapping (eq 4 with the trimmed histogram).
+        curve: ToneCurve,
+        /// Trimming passes made (0 for [`Ceiling::None`]).
+        iterations: usize,
+        /// Fraction of the original total trimmed away in all passes.
+        trimmed_fraction: f64,
+    },
+    /// The ceiling trimmed the histogram to below `tolerance` of its original total: the scene's
+    /// range is small enough that the linear operator should be used (`mkbrmap` returning −1).
+    NoCompressionNeeded {
+        /// Passes made before the histogram vanished.
+        iterations: usize,
+    },
+}
+
+/// Adjusts `hist` for `display`: naive equalisation ([`Ceiling::None`]), or repeated trimming to
+/// the linear (eq 5c) or human (eq 7c) ceiling with Ld from the current P, until the stopping
+/// rule holds (DESIGN §1.8, paper §4.4-4.5).
+///
+/// Each pass computes T and P from the current histogram; if T ≤ `tolerance` × the original total
+/// the result is [`Adjustment::NoCompressionNeeded`]; otherwise every bin above its ceiling, taken
+/// at the bin centre, is cut to it, and the loop stops when the trimmings are at most `tolerance`
+/// of the total chosen by the [`StopRule`].
+pub fn adjust(
+    hist: &LogHistogram,
+    display: &DisplayRange,
+    opts: &AdjustOptions<'_>,
+) -> Result<Adjustment, HistogramError> {
+    opts.validate()?;
+    let original = hist.total();
+    if !(original > 0.0 && original.is_finite()) {
+        return Err(HistogramError::EmptyHistogram { total: original });
+    }
+    let db = hist.bin_width();
+    let span = display.log_range();
+    let bd_min = display.ld_min().ln();
+    let mut counts = hist.counts().to_vec();
+    let make_curve = |counts: Vec<f64>, total: f64, convergence: Convergence| {
+        let cum = cumulative(&counts, total);
+        ToneCurve::new(hist.bw_min(), hist.bw_max(), cum, counts, *display, convergence)
+    };
+    let threshold = match opts.ceiling {
+        Ceiling::None => {
+            let convergence =
+                Convergence { original_total: original, pass_total: original, last_trimmings: 0.0 };
+            let curve = make_curve(counts, original, convergence);
+            return Ok(Adjustment::Compressed { curve, iterations: 0, trimmed_fraction: 0.0 });
+        }
+        Ceiling::Linear => None,
+        Ceiling::Human(f) => Some(f),
+    };
+    let floor = opts.tolerance * original;
+    let mut iterations = 0;
+    loop {
+        let total: f64 = counts.iter().sum();
+        if total <= floor {
+            return Ok(Adjustment::NoCompressionNeeded { iterations });
+        }
+        if iterations == opts.max_iterations {
+            let trimmed_fraction = (1.0 - total / original).clamp(0.0, 1.0);
+            return Err(HistogramError::NotConverged { iterations, trimmed_fraction });
+        }
+        iterations += 1;
+        let cum = cumulative(&counts, total);
+        let before = counts.clone();
+        // T·Δb/(ln Ldmax − ln Ldmin): the linear ceiling (eq 5c), and the human ceiling's factor.
+        let linear = total * db / span;
+        let mut trimmings = 0.0;
+        for (i, count) in counts.iter_mut().enumerate() {
+            let ceiling = match threshold {
+                None => linear,
+                Some(dlt) => {
+                    let bw = hist.bin_center(i);
+                    let lw = bw.exp();
+                    // Ld at the bin centre from the current P (eq 4), P halfway between edges.
+                    let ld = (bd_min + 0.5 * (cum[i] + cum[i + 1]) * span).exp();
+                    linear * thresholds_ratio(dlt, ld, lw)? * lw / ld
+                }
+            };
+            if *count > ceiling {
+                trimmings += *count - ceiling;
+                *count = ceiling;
+            }
+        }
+        let limit = match opts.stop_rule {
+            StopRule::OriginalTotal => floor,
+            StopRule::CurrentTotal => opts.tolerance * total,
+        };
+        if trimmings <= limit {
+            let trimmed: f64 = counts.iter().sum();
+            let trimmed_fraction = (1.0 - trimmed / original).clamp(0.0, 1.0);
+            let convergence = Convergence {
+                original_total: original,
+                pass_total: total,
+                last_trimmings: trimmings,
+            };
+            let curve = match opts.final_cumulative {
+                FinalCumulative::BeforeLastPass => make_curve(before, total, convergence),
+                FinalCumulative::Trimmed if trimmed <= floor => {
+                    return Ok(Adjustment::NoCompressionNeeded { iterations });
+                }
+                FinalCumulative::Trimmed => make_curve(counts, trimmed, convergence),
+            };
+            return Ok(Adjustment::Compressed { curve, iterations, trimmed_fraction });
+        }
+    }
+}
+
+/// ΔLt(Ld)/ΔLt(Lw) from a caller's threshold function, checked (eq 7).
+fn thresholds_ratio(
+    dlt: &(dyn Fn(f64) -> f64 + Sync),
+    ld: f64,
+    lw: f64,
+) -> Result<f64, HistogramError> {
+    let checked = |l: f64| {
+        let t = dlt(l);
+        if t > 0.0 {
+            Ok(t)
+        } else {
+            Err(HistogramError::InvalidThreshold { luminance: l, value: t })
+        }
+    };
+    let (td, tw) = (checked(ld)?, checked(lw)?);
+    let r = td / tw;
+    if r.is_nan() {
+        // ∞/∞: both thresholds unbounded; treat as the Weber limit, ratio of luminances.
+        Ok(ld / lw)
+    } else {
+        Ok(r)
+    }
+}

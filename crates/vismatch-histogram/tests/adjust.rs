@@ -1,0 +1,218 @@
+//! Histogram adjustment against hand-worked cases (paper eq 2-7, DESIGN §1.8).
+
+use vismatch_histogram::{
+    adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative, HistogramError,
+    HistogramSpec, LogHistogram, StopRule, ToneCurve,
+};
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+/// Four bins over Bw ∈ [0, 8] (Δb = 2) with counts [1, 8, 1, 0], display 1-100 cd/m².
+fn four_bins() -> LogHistogram {
+    let mut h = LogHistogram::new(0.0, 8.0, 4).expect("valid bounds");
+    for (i, w) in [1.0, 8.0, 1.0].into_iter().enumerate() {
+        assert!(h.add(h.bin_center(i).exp(), w), "bin {i} sample counted");
+    }
+    h
+}
+
+fn compressed(a: Adjustment) -> (ToneCurve, usize, f64) {
+    match a {
+        Adjustment::Compressed { curve, iterations, trimmed_fraction } => {
+            (curve, iterations, trimmed_fraction)
+        }
+        Adjustment::NoCompressionNeeded { iterations } => {
+            panic!("expected compression, got none after {iterations} passes")
+        }
+    }
+}
+
+// Hand computation, linear ceiling (eq 5c). ΔBd = ln 100 = 4.605170, so the ceiling is
+// c = T·Δb/ΔBd = 0.434294·T. Only bin 1 ever exceeds it (bins 0 and 2 hold 1 < c throughout):
+//
+// | pass | T at start | c        | bin 1 → c           | trimmed  | paper: ≤ 0.25? | pcond: ≤ 0.025·T? |
+// |------|------------|----------|---------------------|----------|----------------|-------------------|
+// | 1    | 10         | 4.342945 | 8 → 4.342945        | 3.657055 | no             | no                |
+// | 2    | 6.342945   | 2.754706 | 4.342945 → 2.754706 | 1.588239 | no             | no                |
+// | 3    | 4.754706   | 2.064943 |                     | 0.689763 | no             | no                |
+// | 4    | 4.064943   | 1.765382 |                     | 0.299560 | no             | no                |
+// | 5    | 3.765382   | 1.635285 |                     | 0.130097 | yes: stop      | no (0.094135)     |
+// | 6    | 3.635285   | 1.578784 |                     | 0.056501 |                | yes (0.090882)    |
+//
+// Paper: final counts [1, 1.635285, 1, 0], T = 3.635285, trimmed 1 − 3.635285/10 = 0.636472,
+// P at the edges [0, 1/T, 2.635285/T, 1, 1] = [0, 0.275082, 0.724918, 1, 1].
+// Ld(Bw) = 1 · 100^P(Bw): Bw = 1 → P = 0.137541, Ld = 1.884003; Bw = 3 → P = 0.5, Ld = 10;
+// Bw = 5 → P = 0.862459, Ld = 53.078468; Bw ≥ 6 → 100.
+// pcond (current-total stop, cumulative from the start of the last pass): 6 passes and, since
+// pass 6 starts from the paper's final histogram, the same curve. With a fresh cumulative after
+// pass 6: counts [1, 1.578784, 1, 0], P = [0, 0.279425, 0.720575, 1, 1].
+#[test]
+fn linear_ceiling_matches_the_hand_computation() {
+    let hist = four_bins();
+    let display = DisplayRange::new(100.0, 100.0).expect("valid display");
+    let (curve, iterations, trimmed) =
+        compressed(adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Linear)).expect("ok"));
+    assert_eq!(iterations, 5, "paper stops after pass 5");
+    assert!(close(trimmed, 0.636472, 1e-6), "trimmed fraction {trimmed}");
+    let want = [0.0, 0.275082, 0.724918, 1.0, 1.0];
+    for (p, w) in curve.cumulative().iter().zip(want) {
+        assert!(close(*p, w, 1e-6), "P {p} vs hand {w}");
+    }
+    for (bw, ld) in [(1.0, 1.884003), (3.0, 10.0), (5.0, 53.078468), (6.5, 100.0)] {
+        let got = curve.display_luminance(f64::exp(bw));
+        assert!(close(got, ld, 1e-5), "Ld at Bw {bw}: {got} vs hand {ld}");
+    }
+    let conv = curve.convergence();
+    assert!(close(conv.pass_total, 3.765382, 1e-6), "pass total {}", conv.pass_total);
+    assert!(close(conv.last_trimmings, 0.130097, 1e-6), "last trim {}", conv.last_trimmings);
+
+    let (pc, pit, _) =
+        compressed(adjust(&hist, &display, &AdjustOptions::pcond(Ceiling::Linear)).expect("ok"));
+    assert_eq!(pit, 6, "pcond's current-total rule needs pass 6");
+    for (p, q) in pc.cumulative().iter().zip(curve.cumulative()) {
+        assert!(close(*p, *q, 1e-12), "pcond lagging curve is the paper's: {p} vs {q}");
+    }
+    let fresh = AdjustOptions {
+        final_cumulative: FinalCumulative::Trimmed,
+        ..AdjustOptions::pcond(Ceiling::Linear)
+    };
+    let (fc, _, _) = compressed(adjust(&hist, &display, &fresh).expect("ok"));
+    for (p, w) in fc.cumulative().iter().zip([0.0, 0.279425, 0.720575, 1.0, 1.0]) {
+        assert!(close(*p, w, 1e-6), "fresh P {p} vs hand {w}");
+    }
+}
+
+#[test]
+fn weber_thresholds_make_the_human_ceiling_linear() {
+    // With ΔLt(L) = L the ratio ΔLt(Ld)/ΔLt(Lw) is Ld/Lw and eq 7c reduces to eq 5c.
+    let hist = four_bins();
+    let display = DisplayRange::default();
+    let weber = |l: f64| 0.01 * l;
+    let human = adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&weber))).expect("ok");
+    let linear = adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Linear)).expect("ok");
+    let ((h, hi, _), (l, li, _)) = (compressed(human), compressed(linear));
+    assert_eq!(hi, li, "same passes");
+    for (a, b) in h.cumulative().iter().zip(l.cumulative()) {
+        assert!(close(*a, *b, 1e-12), "same P: {a} vs {b}");
+    }
+}
+
+#[test]
+fn naive_equalisation_gives_the_cumulative_distribution_exactly() {
+    let hist = four_bins();
+    let display = DisplayRange::default();
+    let (curve, iterations, trimmed) =
+        compressed(adjust(&hist, &display, &AdjustOptions::paper(Ceiling::None)).expect("ok"));
+    assert_eq!((iterations, trimmed), (0, 0.0), "no trimming");
+    assert_eq!(curve.cumulative(), &[0.0, 0.1, 0.9, 1.0, 1.0], "P = running sums / 10");
+    // Eq 4 between edges: halfway through bin 1, P = 0.5, Ld = sqrt(Ldmin·Ldmax) = 10.
+    assert!(close(curve.display_luminance(3f64.exp()), 10.0, 1e-12), "Ld at Bw = 3");
+    // Eq 3: slope of Bde in bin 1 = ΔBd · f/(T·Δb) = 4.60517 · 8/20.
+    let lw = 2.5f64.exp();
+    let k = curve.slope(lw) * lw / curve.display_luminance(lw);
+    assert!(close(k, 100f64.ln() * 0.4, 1e-12), "dBde/dBw = {k}");
+}
+
+#[test]
+fn a_peak_with_outliers_needs_no_compression() {
+    // 1000 samples at 10 cd/m² and one at 10⁴: the range exceeds 100:1 only through the outlier.
+    let mut samples = vec![10.0; 1000];
+    samples.push(1e4);
+    let hist = LogHistogram::from_samples(&samples, &HistogramSpec::paper()).expect("samples");
+    let display = DisplayRange::default();
+    assert!(!hist.fits_display(&display), "range 1000:1 exceeds the display");
+    for opts in [AdjustOptions::paper(Ceiling::Linear), AdjustOptions::pcond(Ceiling::Linear)] {
+        let got = adjust(&hist, &display, &opts).expect("ok");
+        assert!(
+            matches!(got, Adjustment::NoCompressionNeeded { iterations } if iterations >= 1),
+            "trimmed below 2.5 %: {got:?}"
+        );
+    }
+}
+
+#[test]
+fn single_bin_histograms() {
+    let display = DisplayRange::default();
+    // Wider than the display: the ceiling T·Δb/ΔBd exceeds T, nothing is trimmed, and the curve
+    // is the straight line from (bw_min, Ldmin) to (bw_max, Ldmax) in log-log.
+    let mut wide = LogHistogram::new(0.0, 10.0, 1).expect("one bin");
+    wide.add(5f64.exp(), 3.0);
+    let (curve, it, trimmed) =
+        compressed(adjust(&wide, &display, &AdjustOptions::default()).expect("ok"));
+    assert_eq!((it, trimmed), (1, 0.0), "one pass, no trimming");
+    assert!(close(curve.log_display(2.5), 1.0f64.ln() + 100f64.ln() * 0.25, 1e-12), "ramp");
+    // Narrower than the display: each pass cuts the bin to ΔBd-th of itself until it vanishes.
+    let mut narrow = LogHistogram::new(0.0, 2.0, 1).expect("one bin");
+    narrow.add(1f64.exp(), 3.0);
+    let got = adjust(&narrow, &display, &AdjustOptions::default()).expect("ok");
+    assert!(matches!(got, Adjustment::NoCompressionNeeded { .. }), "{got:?}");
+}
+
+#[test]
+fn all_equal_samples_fit_any_display() {
+    for spec in [HistogramSpec::paper(), HistogramSpec::pcond()] {
+        let hist = LogHistogram::from_samples(&[5.0; 10], &spec).expect("samples");
+        assert!(hist.bw_max() > hist.bw_min(), "{spec:?}: positive width");
+        assert_eq!(hist.total(), 10.0, "{spec:?}: all counted");
+        let display = DisplayRange::new(100.0, 1.5).expect("display");
+        assert!(hist.fits_display(&display), "{spec:?}: fits a 1.5:1 display");
+        let got = adjust(&hist, &display, &AdjustOptions::default()).expect("ok");
+        assert!(matches!(got, Adjustment::NoCompressionNeeded { .. }), "{spec:?}: {got:?}");
+    }
+}
+
+#[test]
+fn invalid_options_and_empty_histograms_are_errors() {
+    let hist = four_bins();
+    let display = DisplayRange::default();
+    for tolerance in [0.0, 1.0, f64::NAN, -0.1] {
+        let opts = AdjustOptions { tolerance, ..AdjustOptions::default() };
+        let err = adjust(&hist, &display, &opts).expect_err("bad tolerance");
+        assert!(matches!(err, HistogramError::InvalidTolerance { .. }), "{err}");
+    }
+    let opts = AdjustOptions { max_iterations: 0, ..AdjustOptions::default() };
+    assert_eq!(
+        adjust(&hist, &display, &opts).expect_err("zero limit").to_string(),
+        "invalid iteration limit 0 (expected >= 1)",
+        "message names the value"
+    );
+    let opts = AdjustOptions { max_iterations: 2, ..AdjustOptions::default() };
+    let err = adjust(&hist, &display, &opts).expect_err("needs 5 passes");
+    assert!(matches!(err, HistogramError::NotConverged { iterations: 2, .. }), "{err}");
+    let empty = LogHistogram::new(0.0, 1.0, 10).expect("bounds");
+    let err = adjust(&empty, &display, &AdjustOptions::default()).expect_err("empty");
+    assert_eq!(err.to_string(), "histogram total 0 (expected > 0)", "message");
+    let nan = |_: f64| f64::NAN;
+    let err =
+        adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&nan))).expect_err("NaN");
+    assert!(matches!(err, HistogramError::InvalidThreshold { .. }), "{err}");
+}
+
+#[test]
+fn stop_rules_differ_only_in_the_total_they_compare_with() {
+    let hist = four_bins();
+    let display = DisplayRange::default();
+    let run = |stop_rule| {
+        let opts = AdjustOptions { stop_rule, ..AdjustOptions::paper(Ceiling::Linear) };
+        compressed(adjust(&hist, &display, &opts).expect("ok")).1
+    };
+    assert_eq!((run(StopRule::OriginalTotal), run(StopRule::CurrentTotal)), (5, 6), "passes");
+}
+
+#[test]
+fn curve_handles_non_finite_input() {
+    let hist = four_bins();
+    let display = DisplayRange::default();
+    let (curve, _, _) = compressed(adjust(&hist, &display, &AdjustOptions::default()).expect("ok"));
+    let (lo, hi) = (display.ld_min(), display.ld_max());
+    for (lw, want) in
+        [(f64::NAN, lo), (0.0, lo), (-3.0, lo), (f64::NEG_INFINITY, lo), (f64::INFINITY, hi)]
+    {
+        assert_eq!(curve.display_luminance(lw), want, "Ld({lw})");
+        assert_eq!(curve.slope(lw), 0.0, "slope({lw})");
+    }
+    assert_eq!(curve.log_display(f64::NAN), lo.ln(), "NaN Bw");
+    assert_eq!(curve.table().len(), 4, "one row per bin");
+}

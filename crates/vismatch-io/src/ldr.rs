@@ -1,0 +1,249 @@
+//! 8- and 16-bit outputs (PNG, JPEG, TIFF): sRGB transfer function and quantisation.
+
+use std::io::{Seek, Write};
+use std::sync::OnceLock;
+
+use image::ImageEncoder;
+use rayon::prelude::*;
+
+use crate::error::{invalid_argument, unsupported, IoError};
+use crate::limits::zeroed;
+
+/// The sRGB transfer function (IEC 61966-2-1), from linear light to the encoded value.
+///
+/// Total on `f32`: NaN and values ≤ 0 give 0, values ≥ 1 give 1, so callers need no
+/// pre-clamping. Computed in f64.
+pub fn srgb_encode(linear: f32) -> f32 {
+    to_f32(encode(f64::from(linear)))
+}
+
+fn encode(x: f64) -> f64 {
+    if x.is_nan() || x <= 0.0 {
+        0.0
+    } else if x >= 1.0 {
+        1.0
+    } else if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Inverse of [`encode`] on [0, 1].
+fn decode(v: f64) -> f64 {
+    if v <= 0.040_45 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[inline]
+#[expect(
+    clippy::cast_possible_truncation,
+    reason = "deliberate rounding of a value in [0, 1] to f32"
+)]
+fn to_f32(v: f64) -> f32 {
+    v as f32
+}
+
+/// The code value for linear `x` at `max` (255 or 65535): `round(encode(x) · max)`.
+#[inline]
+#[expect(
+    clippy::cast_possible_truncation,
+    reason = "the value is in [0, max] because encode is in [0, 1]"
+)]
+fn quantise(x: f32, max: u16) -> u16 {
+    (encode(f64::from(x)) * f64::from(max) + 0.5).floor() as u16
+}
+
+/// `THRESHOLDS_8[k − 1]` is the smallest f32 whose 8-bit code is at least k, so the code of
+/// `x` is the number of thresholds ≤ x: a search in a 1 KB table instead of a `powf`, giving
+/// exactly [`quantise`]'s result (each threshold is checked against it).
+fn thresholds_8() -> &'static [f32] {
+    static TABLE: OnceLock<Vec<f32>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        (1..=255u16)
+            .map(|k| {
+                let reaches = |t: f32| quantise(t, 255) >= k;
+                let mut t = to_f32(decode((f64::from(k) - 0.5) / 255.0));
+                while t > 0.0 && reaches(f32::from_bits(t.to_bits() - 1)) {
+                    t = f32::from_bits(t.to_bits() - 1);
+                }
+                while !reaches(t) {
+                    t = f32::from_bits(t.to_bits() + 1);
+                }
+                t
+            })
+            .collect()
+    })
+}
+
+/// The 8-bit sRGB code of linear `x` (NaN and negatives → 0, ≥ 1 → 255).
+#[inline]
+pub(crate) fn code_8(x: f32) -> u8 {
+    let n = thresholds_8().partition_point(|&t| t <= x);
+    u8::try_from(n).unwrap_or(u8::MAX)
+}
+
+/// The 16-bit sRGB code of linear `x` (NaN and negatives → 0, ≥ 1 → 65535).
+#[inline]
+pub(crate) fn code_16(x: f32) -> u16 {
+    quantise(x, u16::MAX)
+}
+
+/// Encodes the whole picture (row-major RGB, linear sRGB primaries) in parallel.
+fn codes<T: Copy + Default + Send + Sync>(
+    flat: &[f32],
+    f: impl Fn(f32) -> T + Sync,
+) -> Result<Vec<T>, IoError> {
+    let mut out = zeroed::<T>(flat.len())?;
+    out.par_chunks_mut(1 << 14).zip(flat.par_chunks(1 << 14)).for_each(|(o, i)| {
+        o.iter_mut().zip(i).for_each(|(o, &v)| *o = f(v));
+    });
+    Ok(out)
+}
+
+fn dims(width: usize, height: usize, limit: u32, what: &str) -> Result<(u32, u32), IoError> {
+    let fit = |v: usize| u32::try_from(v).ok().filter(|&v| v <= limit);
+    match (fit(width), fit(height)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(unsupported(format!(
+            "{width}x{height} is too large for {what} (at most {limit} a side)"
+        ))),
+    }
+}
+
+/// Writes an sRGB PNG with the sRGB, gAMA and cHRM chunks, 8 or 16 bits a channel.
+pub(crate) fn write_png<W: Write>(
+    w: W,
+    flat: &[f32],
+    width: usize,
+    height: usize,
+    depth: u8,
+) -> Result<(), IoError> {
+    let (pw, ph) = dims(width, height, u32::MAX >> 1, "PNG")?;
+    let mut enc = png::Encoder::new(w, pw, ph);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    enc.set_source_gamma(png::ScaledFloat::from_scaled(45_455));
+    enc.set_source_chromaticities(png::SourceChromaticities::new(
+        (0.3127, 0.3290),
+        (0.64, 0.33),
+        (0.30, 0.60),
+        (0.15, 0.06),
+    ));
+    enc.set_compression(png::Compression::Fast);
+    let bytes: Vec<u8> = if depth == 16 {
+        codes(flat, code_16)?.iter().flat_map(|v| v.to_be_bytes()).collect()
+    } else {
+        codes(flat, code_8)?
+    };
+    enc.set_depth(if depth == 16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
+    let mut writer = enc.write_header().map_err(from_png)?;
+    writer.write_image_data(&bytes).map_err(from_png)?;
+    writer.finish().map_err(from_png)
+}
+
+/// Writes a baseline JPEG (8 bits, sRGB) at `quality` (1..=100).
+pub(crate) fn write_jpeg<W: Write>(
+    w: W,
+    flat: &[f32],
+    width: usize,
+    height: usize,
+    quality: u8,
+) -> Result<(), IoError> {
+    let (jw, jh) = dims(width, height, 65_535, "JPEG")?;
+    let bytes = codes(flat, code_8)?;
+    image::codecs::jpeg::JpegEncoder::new_with_quality(w, quality)
+        .write_image(&bytes, jw, jh, image::ExtendedColorType::Rgb8)
+        .map_err(from_image)
+}
+
+/// Writes an uncompressed sRGB TIFF, 8 or 16 bits a channel.
+pub(crate) fn write_tiff<W: Write + Seek>(
+    w: W,
+    flat: &[f32],
+    width: usize,
+    height: usize,
+    depth: u8,
+) -> Result<(), IoError> {
+    let (tw, th) = dims(width, height, u32::MAX, "TIFF")?;
+    let enc = image::codecs::tiff::TiffEncoder::new(w);
+    if depth == 8 {
+        let buf = image::RgbImage::from_raw(tw, th, codes(flat, code_8)?);
+        buf.ok_or_else(|| invalid_argument("pixel buffer size"))?
+            .write_with_encoder(enc)
+            .map_err(from_image)
+    } else {
+        let buf = image::ImageBuffer::<image::Rgb<u16>, _>::from_raw(tw, th, codes(flat, code_16)?);
+        buf.ok_or_else(|| invalid_argument("pixel buffer size"))?
+            .write_with_encoder(enc)
+            .map_err(from_image)
+    }
+}
+
+fn from_png(e: png::EncodingError) -> IoError {
+    match e {
+        png::EncodingError::IoError(e) => IoError::Io(e),
+        other => unsupported(format!("PNG encoder: {other}")),
+    }
+}
+
+fn from_image(e: image::ImageError) -> IoError {
+    match e {
+        image::ImageError::IoError(e) => IoError::Io(e),
+        other => unsupported(format!("{other}")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn transfer_function_matches_iec_61966() {
+        assert_eq!(srgb_encode(0.0), 0.0, "black");
+        assert_eq!(srgb_encode(1.0), 1.0, "white");
+        assert!((srgb_encode(0.5) - 0.735_357).abs() < 1e-6, "mid grey {}", srgb_encode(0.5));
+        assert!((srgb_encode(0.001) - 0.012_92).abs() < 1e-7, "linear toe");
+        assert_eq!(srgb_encode(f32::NAN), 0.0, "NaN");
+        assert_eq!(srgb_encode(-3.0), 0.0, "negative");
+        assert_eq!(srgb_encode(7.0), 1.0, "clamped");
+        for k in 0..=100 {
+            let v = f64::from(k) / 100.0;
+            assert!((encode(decode(v)) - v).abs() < 1e-12, "inverse at {v}");
+        }
+    }
+
+    #[test]
+    fn known_code_values() {
+        let cases =
+            [(0.0, 0, 0), (1.0, 255, 65535), (0.5, 188, 48192), (0.2, 124, 31754), (0.001, 3, 847)];
+        for (x, c8, c16) in cases {
+            assert_eq!(code_8(x), c8, "8-bit code of {x}");
+            assert_eq!(code_16(x), c16, "16-bit code of {x}");
+        }
+        assert_eq!(
+            (code_8(f32::NAN), code_8(-1.0), code_8(f32::INFINITY)),
+            (0, 0, 255),
+            "8-bit edges"
+        );
+        assert_eq!((code_16(f32::NAN), code_16(-1.0), code_16(2.0)), (0, 0, 65535), "16-bit edges");
+    }
+
+    #[test]
+    fn table_lookup_equals_direct_quantisation() {
+        // Every threshold and its neighbours, plus a dense sweep.
+        for &t in thresholds_8() {
+            for x in [f32::from_bits(t.to_bits() - 1), t, f32::from_bits(t.to_bits() + 1)] {
+                assert_eq!(u16::from(code_8(x)), quantise(x, 255), "at {x}");
+            }
+        }
+        for i in 0..=200_000u32 {
+            let x = f64::from(i) / 200_000.0;
+            let x = to_f32(x * x);
+            assert_eq!(u16::from(code_8(x)), quantise(x, 255), "at {x}");
+        }
+    }
+}

@@ -1,0 +1,360 @@
+//! RADIANCE's 32-bit shared-exponent pixels (RGBE/XYZE) and their run-length encodings.
+//!
+//! A pixel is three 8-bit mantissas and one exponent byte `e`: component = (m + 0.5) · 2^(e−136),
+//! and `e = 0` means black (`colr_color` in RADIANCE's `color.c`). A scanline is stored either
+//! flat (4 bytes a pixel), in the "old" RLE where a pixel (1, 1, 1, n) repeats the previous pixel
+//! n times (n·256 for a second repeat record in a row, and so on), or in the "new" adaptive RLE:
+//! the bytes 2, 2, len>>8, len&255, then each of the four components separately as runs
+//! (count+128, value) and literal stretches (count ≤ 128, values).
+
+use std::io::{self, BufRead};
+
+/// Longest scanline RADIANCE stores with the new RLE (`MAXELEN`).
+pub(crate) const MAX_RLE_LENGTH: usize = 0x7fff;
+/// Shortest and longest scanlines RADIANCE stores with the new RLE (`MINELEN`, `MAXELEN`).
+const NEW_RLE_LENGTHS: std::ops::RangeInclusive<usize> = 8..=MAX_RLE_LENGTH;
+/// Runs shorter than this are cheaper as literals (RADIANCE's `MINRUN`).
+const MIN_RUN: usize = 4;
+
+/// Decodes one pixel with RADIANCE's convention (mantissa + 0.5, exponent bias 128 + 8).
+#[inline]
+pub(crate) fn decode_pixel(p: [u8; 4]) -> [f32; 3] {
+    if p[3] == 0 {
+        return [0.0; 3];
+    }
+    // 2^(e − 136) built from its bits: the biased f64 exponent is e − 136 + 1023 ∈ [888, 1142].
+    let scale = f64::from_bits((u64::from(p[3]) + 1023 - 136) << 52);
+    [p[0], p[1], p[2]].map(|m| to_f32((f64::from(m) + 0.5) * scale))
+}
+
+#[inline]
+#[expect(clippy::cast_possible_truncation, reason = "deliberate rounding of a finite f64 to f32")]
+fn to_f32(v: f64) -> f32 {
+    v as f32
+}
+
+/// Encodes one pixel as RADIANCE's `setcolr` does (truncating mantissas, so that decoding's
+/// +0.5 lands in the middle of the interval). Non-finite and negative components become 0,
+/// which RGBE cannot represent; values of 2¹²⁷ and more saturate to the largest pixel.
+#[inline]
+pub(crate) fn encode_pixel(rgb: [f32; 3]) -> [u8; 4] {
+    let c = rgb.map(|v| if v.is_finite() && v > 0.0 { f64::from(v) } else { 0.0 });
+    let max = c[0].max(c[1]).max(c[2]);
+    if max <= 1e-32 {
+        return [0; 4];
+    }
+    // frexp: max = f · 2^e with f ∈ [0.5, 1); every f32 is a normal f64, so read the exponent bits.
+    let e = i32::try_from((max.to_bits() >> 52) & 0x7ff).unwrap_or(0) - 1022;
+    let Ok(exponent) = u8::try_from(e + 128) else {
+        return [255; 4];
+    };
+    // 2^(8 − e), again from bits: 8 − e ∈ [−126, 115] for e within the u8 range above.
+    let scale = f64::from_bits(u64::try_from(8 - e + 1023).unwrap_or(1023) << 52);
+    let m = c.map(|v| mantissa(v * scale));
+    [m[0], m[1], m[2], exponent]
+}
+
+#[inline]
+#[expect(clippy::cast_possible_truncation, reason = "v ∈ [0, 256) by construction; `as` floors")]
+fn mantissa(v: f64) -> u8 {
+    v as u8
+}
+
+/// Why a scanline could not be decoded.
+#[derive(Debug)]
+pub(crate) enum ScanError {
+    /// The data ended inside the scanline.
+    Truncated,
+    /// The data is inconsistent.
+    Corrupt(&'static str),
+    /// The reader failed.
+    Io(io::Error),
+}
+
+impl From<io::Error> for ScanError {
+    fn from(e: io::Error) -> Self {
+        if e.kind() == io::ErrorKind::UnexpectedEof {
+            Self::Truncated
+        } else {
+            Self::Io(e)
+        }
+    }
+}
+
+#[inline]
+fn byte<R: BufRead>(r: &mut R) -> Result<u8, ScanError> {
+    loop {
+        match r.fill_buf() {
+            Ok([]) => return Err(ScanError::Truncated),
+            Ok(&[b, ..]) => {
+                r.consume(1);
+                return Ok(b);
+            }
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+}
+
+/// Reads one scanline of `dst.len() / 4` pixels into `dst` (4 bytes a pixel, in file order),
+/// whatever its encoding. `prev` is the pixel before the scanline (the end of the previous
+/// one), which an old-RLE repeat at the very start refers to. `planar` is scratch space of
+/// at least `dst.len()` bytes, reused across scanlines.
+pub(crate) fn read_scanline<R: BufRead>(
+    r: &mut R,
+    dst: &mut [u8],
+    prev: Option<[u8; 4]>,
+    planar: &mut [u8],
+) -> Result<(), ScanError> {
+    let len = dst.len() / 4;
+    if !NEW_RLE_LENGTHS.contains(&len) {
+        return read_old(r, dst, None, prev);
+    }
+    let mut head = [0u8; 4];
+    r.read_exact(&mut head)?;
+    if head[0] != 2 || head[1] != 2 || head[2] & 0x80 != 0 {
+        // Not a new-RLE marker: the four bytes are the first pixel of an old/flat scanline.
+        return read_old(r, dst, Some(head), prev);
+    }
+    if (usize::from(head[2]) << 8 | usize::from(head[3])) != len {
+        return Err(ScanError::Corrupt(
+            "scanline length in RLE marker does not match the picture width",
+        ));
+    }
+    // Each component is decoded into its own contiguous plane (literals are then plain
+    // copies, runs plain fills), and the planes interleaved at the end.
+    let planar = &mut planar[..4 * len];
+    for plane in planar.chunks_exact_mut(len) {
+        let mut j = 0;
+        while j < len {
+            let code = usize::from(byte(r)?);
+            let (n, run) = if code > 128 { (code - 128, true) } else { (code, false) };
+            let out = plane
+                .get_mut(j..j + n)
+                .ok_or(ScanError::Corrupt("run-length code overruns the scanline"))?;
+            // A literal of length 0 (code 0) reads nothing: RADIANCE takes it as a no-op too.
+            if run {
+                out.fill(byte(r)?);
+            } else {
+                r.read_exact(out)?;
+            }
+            j += n;
+        }
+    }
+    let (r_, rest) = planar.split_at(len);
+    let (g_, rest) = rest.split_at(len);
+    let (b_, e_) = rest.split_at(len);
+    for (((px, &r), (&g, &b)), &e) in dst.chunks_exact_mut(4).zip(r_).zip(g_.iter().zip(b_)).zip(e_)
+    {
+        px.copy_from_slice(&[r, g, b, e]);
+    }
+    Ok(())
+}
+
+/// Flat pixels with old-style repeat records; `first` is a pixel already read.
+fn read_old<R: BufRead>(
+    r: &mut R,
+    dst: &mut [u8],
+    mut first: Option<[u8; 4]>,
+    prev: Option<[u8; 4]>,
+) -> Result<(), ScanError> {
+    let len = dst.len() / 4;
+    let (mut j, mut shift, mut last) = (0usize, 0u32, prev);
+    while j < len {
+        let px = match first.take() {
+            Some(p) => p,
+            None => {
+                let mut p = [0u8; 4];
+                r.read_exact(&mut p)?;
+                p
+            }
+        };
+        if px[..3] == [1, 1, 1] {
+            // Consecutive repeat records are successive base-256 digits of one count.
+            let count = match (px[3], shift) {
+                (0, _) => 0,
+                (n, s) if s < 56 => u64::from(n) << s,
+                _ => u64::MAX,
+            };
+            let src = last.ok_or(ScanError::Corrupt("old-style repeat before the first pixel"))?;
+            let Some(count) = usize::try_from(count).ok().filter(|&c| c <= len - j) else {
+                return Err(ScanError::Corrupt("old-style repeat overruns the scanline"));
+            };
+            dst[4 * j..4 * (j + count)].chunks_exact_mut(4).for_each(|d| d.copy_from_slice(&src));
+            j += count;
+            shift = shift.saturating_add(8);
+        } else {
+            dst[4 * j..4 * j + 4].copy_from_slice(&px);
+            j += 1;
+            last = Some(px);
+            shift = 0;
+        }
+    }
+    Ok(())
+}
+
+/// Appends one scanline as RADIANCE writes it: new RLE for lengths 8..=0x7fff, flat otherwise.
+pub(crate) fn write_scanline(px: &[[u8; 4]], out: &mut Vec<u8>) {
+    let len = px.len();
+    if !NEW_RLE_LENGTHS.contains(&len) {
+        out.extend(px.iter().flatten());
+        return;
+    }
+    out.extend([2, 2, high_byte(len), low_byte(len)]);
+    for comp in 0..4 {
+        let value = |k: usize| px[k][comp];
+        let run_at =
+            |k: usize| px[k..len.min(k + 127)].iter().take_while(|p| p[comp] == value(k)).count();
+        let mut j = 0;
+        while j < len {
+            // Find the next run worth encoding; everything before it goes out as literals.
+            let (mut beg, mut run) = (j, 0);
+            while beg < len {
+                run = run_at(beg);
+                if run >= MIN_RUN {
+                    break;
+                }
+                beg += run;
+            }
+            while j < beg {
+                let n = (beg - j).min(128);
+                out.push(low_byte(n));
+                out.extend((j..j + n).map(value));
+                j += n;
+            }
+            if run >= MIN_RUN {
+                out.extend([low_byte(128 + run), value(beg)]);
+                j = beg + run;
+            }
+        }
+    }
+}
+
+#[inline]
+fn high_byte(v: usize) -> u8 {
+    u8::try_from((v >> 8) & 0xff).unwrap_or(0)
+}
+
+#[inline]
+fn low_byte(v: usize) -> u8 {
+    u8::try_from(v & 0xff).unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decode_follows_radiance_convention() {
+        assert_eq!(decode_pixel([0, 0, 0, 0]), [0.0; 3], "exponent 0 is black");
+        assert_eq!(
+            decode_pixel([128, 0, 255, 129]),
+            [1.003_906_3, 0.003_906_25, 1.996_093_8],
+            "e=129"
+        );
+        assert_eq!(decode_pixel([128, 128, 128, 128]), [0.501_953_1; 3], "e=128");
+    }
+
+    #[test]
+    fn encode_matches_setcolr() {
+        assert_eq!(encode_pixel([1.0, 0.0, 0.5]), [128, 0, 64, 129], "1.0 → 0.5·2^1");
+        assert_eq!(encode_pixel([0.0; 3]), [0; 4], "black");
+        assert_eq!(encode_pixel([1e-33, 0.0, 0.0]), [0; 4], "below RADIANCE's 1e-32 floor");
+        assert_eq!(encode_pixel([f32::NAN, -1.0, f32::INFINITY]), [0; 4], "non-finite/negative");
+        assert_eq!(encode_pixel([f32::MAX, 1.0, 0.0]), [255; 4], "saturates beyond 2^127");
+        let p = encode_pixel([3.0e5, 2.0, 1.0e-3]);
+        let back = decode_pixel(p);
+        assert!(
+            (back[0] / 3.0e5 - 1.0).abs() < 1.0 / 256.0,
+            "max component within 1/256: {back:?}"
+        );
+    }
+
+    #[test]
+    fn relative_error_of_largest_component_is_bounded() {
+        let mut v = 1e-30_f32;
+        while v < 1e37 {
+            let back = decode_pixel(encode_pixel([v, v * 0.3, 0.0]))[0];
+            assert!((back / v - 1.0).abs() <= 0.5 / 128.0 + 1e-7, "{v} → {back}");
+            v *= 1.37;
+        }
+    }
+
+    fn roundtrip(px: &[[u8; 4]]) -> Vec<u8> {
+        let mut enc = Vec::new();
+        write_scanline(px, &mut enc);
+        let mut dst = vec![0u8; px.len() * 4];
+        let mut planar = dst.clone();
+        read_scanline(&mut enc.as_slice(), &mut dst, None, &mut planar).expect("decodes");
+        dst
+    }
+
+    #[test]
+    fn rle_round_trips_runs_and_literals() {
+        let mut px: Vec<[u8; 4]> = (0..300u32)
+            .map(|i| [low_byte(i as usize), 7, low_byte((i / 50) as usize), 130])
+            .collect();
+        px.extend(std::iter::repeat([9, 9, 9, 9]).take(400));
+        px.extend([[1, 2, 3, 4], [1, 2, 3, 4], [5, 6, 7, 8]]);
+        let flat: Vec<u8> = px.iter().flatten().copied().collect();
+        assert_eq!(roundtrip(&px), flat, "new RLE");
+        assert_eq!(roundtrip(&px[..5]), flat[..20], "short scanline is flat");
+        let mut enc = Vec::new();
+        write_scanline(&px, &mut enc);
+        assert!(enc.len() < flat.len() / 2, "runs compress: {} vs {}", enc.len(), flat.len());
+    }
+
+    #[test]
+    fn old_style_repeats_multiply() {
+        // pixel, repeat 2, repeat 1 (·256) → 1 + 2 + 256 pixels.
+        let data = [10, 20, 30, 130, 1, 1, 1, 2, 1, 1, 1, 1];
+        let mut dst = vec![0u8; 259 * 4];
+        read_scanline(&mut &data[..], &mut dst, None, &mut [0; 259 * 4]).expect("decodes");
+        assert!(dst.chunks(4).all(|p| p == [10, 20, 30, 130]), "all copies");
+        let mut short = vec![0u8; 258 * 4];
+        assert!(
+            matches!(
+                read_scanline(&mut &data[..], &mut short, None, &mut [0; 258 * 4]),
+                Err(ScanError::Corrupt(_))
+            ),
+            "overrun is corrupt"
+        );
+    }
+
+    #[test]
+    fn bad_rle_is_reported() {
+        let mut dst = vec![0u8; 10 * 4];
+        let wrong_len = [2, 2, 0, 9];
+        assert!(
+            matches!(
+                read_scanline(&mut &wrong_len[..], &mut dst, None, &mut [0; 40]),
+                Err(ScanError::Corrupt(_))
+            ),
+            "length"
+        );
+        let overrun = [2, 2, 0, 10, 128 + 11, 5];
+        assert!(
+            matches!(
+                read_scanline(&mut &overrun[..], &mut dst, None, &mut [0; 40]),
+                Err(ScanError::Corrupt(_))
+            ),
+            "overrun"
+        );
+        let cut = [2, 2, 0, 10, 128 + 10];
+        assert!(
+            matches!(
+                read_scanline(&mut &cut[..], &mut dst, None, &mut [0; 40]),
+                Err(ScanError::Truncated)
+            ),
+            "truncated"
+        );
+        let repeat_first = [1, 1, 1, 3];
+        assert!(
+            matches!(
+                read_scanline(&mut &repeat_first[..], &mut dst, None, &mut [0; 40]),
+                Err(ScanError::Corrupt(_))
+            ),
+            "repeat with nothing before"
+        );
+    }
+}

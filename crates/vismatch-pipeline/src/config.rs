@@ -1,0 +1,180 @@
+//! The operator's configuration: plain data with defaults and one `validate`.
+
+use crate::view::Projection;
+
+/// Which set of constants and rules to follow where the paper and pcond differ.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Compat {
+    /// The paper's rules (DESIGN §1): Lmin 10⁻⁴ cd/m², foveal samples only,
+    /// the stopping rule on the original total, foveal grid capped at the
+    /// picture size.
+    #[default]
+    Paper,
+    /// pcond's: Lmin 10⁻⁷, the top widened by 1% and a bin prepended, point
+    /// samples added to the histogram, the stopping rule on the current total.
+    Pcond,
+}
+
+/// The contrast ceiling of the histogram adjustment.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Contrast {
+    /// Human threshold-vs-intensity ceiling (eq 7c).
+    #[default]
+    Human,
+    /// Linear ceiling (eq 5c): no contrast above the linear operator's.
+    Linear,
+    /// Naive histogram equalisation (eq 4), no ceiling.
+    None,
+}
+
+impl Contrast {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Human => "human",
+            Self::Linear => "linear",
+            Self::None => "none",
+        }
+    }
+}
+
+/// Everything that decides how a picture is mapped.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// Paper or pcond rules.
+    pub compat: Compat,
+    /// Contrast ceiling.
+    pub contrast: Contrast,
+    /// Use the linear operator alone (pcond `-l`).
+    pub linear: bool,
+    /// Exposure of the linear operator in stops (pcond `-e +N`): display
+    /// value = picture value × 2^EV. Implies `linear`.
+    pub exposure_ev: Option<f64>,
+    /// Display white Ldmax, cd/m².
+    pub display_max: f64,
+    /// Display dynamic range Ldmax/Ldmin.
+    pub display_range: f64,
+    /// Field of view override, degrees: horizontal and optional vertical.
+    pub fov: Option<(f64, Option<f64>)>,
+    /// Projection override.
+    pub projection: Option<Projection>,
+    /// RADIANCE view options applied on top of the picture's VIEW= header.
+    pub view: Option<String>,
+    /// cd/m² per unit of R,G,B (or Y) at EXPOSURE 1; `None`: 179 for RGB
+    /// pictures (RADIANCE's white efficacy), 1 for XYZE (whose Y already
+    /// carries the factor through its EXPOSURE line, as pcond's `cielum`
+    /// assumes).
+    pub luminance_scale: Option<f64>,
+    /// Histogram bins (paper and pcond: 100).
+    pub bins: usize,
+    /// Convergence tolerance of the trimming iteration (paper and pcond: 2.5%).
+    pub tolerance: f64,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            compat: Compat::Paper,
+            contrast: Contrast::Human,
+            linear: false,
+            exposure_ev: None,
+            display_max: 100.0,
+            display_range: 100.0,
+            fov: None,
+            projection: None,
+            view: None,
+            luminance_scale: None,
+            bins: 100,
+            tolerance: 0.025,
+        }
+    }
+}
+
+/// An invalid configuration value, with the value and the allowed range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A number outside its range.
+    #[error("invalid {name} {value} (expected {range})")]
+    OutOfRange {
+        /// The setting.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words.
+        range: &'static str,
+    },
+}
+
+/// Largest display white accepted, cd/m² (brighter than any display, and far
+/// from where f32 display values would lose precision).
+pub const MAX_DISPLAY_MAX: f64 = 1e6;
+/// Largest display dynamic range accepted (10⁸:1 is beyond any display).
+pub const MAX_DISPLAY_RANGE: f64 = 1e8;
+
+impl Config {
+    /// Check every number against its meaningful range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |name, value: f64, range| Err(ConfigError::OutOfRange { name, value, range });
+        if !(self.display_max.is_finite()
+            && self.display_max > 0.0
+            && self.display_max <= MAX_DISPLAY_MAX)
+        {
+            return bad("display max", self.display_max, "0 < cd/m² <= 1e6");
+        }
+        if !(self.display_range.is_finite()
+            && self.display_range > 1.0
+            && self.display_range <= MAX_DISPLAY_RANGE)
+        {
+            return bad("display range", self.display_range, "1 < range <= 1e8");
+        }
+        if let Some(k) = self.luminance_scale {
+            if !(k.is_finite() && k > 0.0) {
+                return bad("luminance scale", k, "a finite number > 0");
+            }
+        }
+        if let Some(ev) = self.exposure_ev {
+            if !(ev.is_finite() && ev.abs() <= 100.0) {
+                return bad("exposure", ev, "-100 <= EV <= 100");
+            }
+        }
+        if let Some((h, v)) = self.fov {
+            if !(h.is_finite() && h > 0.0 && h <= 360.0) {
+                return bad("horizontal field of view", h, "0 < degrees <= 360");
+            }
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0 && v <= 360.0) {
+                    return bad("vertical field of view", v, "0 < degrees <= 360");
+                }
+            }
+        }
+        if !(2..=100_000).contains(&self.bins) {
+            return bad("bin count", self.bins as f64, "2 <= bins <= 100000");
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return bad("tolerance", self.tolerance, "0 < tolerance < 1");
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_name_the_range() {
+        assert_eq!(Config::default().validate(), Ok(()), "defaults");
+        let c = Config { display_range: 0.5, ..Config::default() };
+        let e = c.validate().unwrap_err().to_string();
+        assert_eq!(e, "invalid display range 0.5 (expected 1 < range <= 1e8)", "message");
+        let c = Config { display_max: f64::NAN, ..Config::default() };
+        assert!(c.validate().is_err(), "nan display max");
+        let c = Config { display_range: 1.0, ..Config::default() };
+        assert!(c.validate().is_err(), "range 1 is no display");
+        let c = Config { luminance_scale: Some(0.0), ..Config::default() };
+        assert!(c.validate().is_err(), "zero scale");
+    }
+}

@@ -1,0 +1,127 @@
+//! Display encoding (DESIGN §1.12): from the picture's colour space to the
+//! output's, white-balanced, with out-of-gamut colours pulled toward grey at
+//! constant luminance.
+
+use vismatch_io::{ColorEncoding, Primaries};
+
+/// A 3×3 matrix, rows applied to column vectors.
+pub type Mat3 = [[f64; 3]; 3];
+
+/// The identity.
+pub const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// `a · b`.
+pub fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
+    let mut m = [[0.0; 3]; 3];
+    for (i, row) in m.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    m
+}
+
+/// XYZ of a chromaticity with Y = 1.
+fn white_xyz(xy: [f64; 2]) -> [f64; 3] {
+    let y = xy[1].max(1e-9);
+    [xy[0] / y, 1.0, (1.0 - xy[0] - xy[1]) / y]
+}
+
+/// Errors building a colour conversion.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ColorError {
+    /// Primaries whose matrix cannot be inverted.
+    #[error("degenerate primaries {0:?}")]
+    Degenerate(Primaries),
+}
+
+/// The matrix taking the picture's values (RGB in `from` primaries, or CIE
+/// XYZ) to RGB in `to` primaries, white-balanced like RADIANCE's
+/// `comprgb2rgbWBmat`/`compxyz2rgbWBmat`: the source white (the primaries'
+/// white, or equal-energy white for XYZ, RADIANCE's convention) maps to
+/// RGB (1, 1, 1), by scaling in XYZ.
+pub fn conversion(
+    encoding: ColorEncoding,
+    from: Primaries,
+    to: Primaries,
+) -> Result<Mat3, ColorError> {
+    let to_rgb = to.xyz_to_rgb().ok_or(ColorError::Degenerate(to))?;
+    let (src_to_xyz, src_white) = match encoding {
+        ColorEncoding::Xyz => (IDENTITY, [1.0 / 3.0, 1.0 / 3.0]),
+        _ => (from.rgb_to_xyz().ok_or(ColorError::Degenerate(from))?, from.white),
+    };
+    let (ws, wd) = (white_xyz(src_white), white_xyz(to.white));
+    let mut wb = IDENTITY;
+    for c in 0..3 {
+        wb[c][c] = wd[c] / ws[c];
+    }
+    Ok(mul(&to_rgb, &mul(&wb, &src_to_xyz)))
+}
+
+/// Bring `c` into [0, 1]³ along the line toward the grey of the same
+/// luminance (`lum` are the output space's luminance weights), so hue and,
+/// where the luminance itself fits, luminance are kept.
+#[inline]
+pub fn clip_toward_grey(c: [f32; 3], lum: [f32; 3]) -> [f32; 3] {
+    let inside = c.iter().all(|v| (0.0..=1.0).contains(v));
+    if inside {
+        return c;
+    }
+    let y = lum[0] * c[0] + lum[1] * c[1] + lum[2] * c[2];
+    let g = if y.is_finite() { y.clamp(0.0, 1.0) } else { 0.0 };
+    let mut t = 1.0f32;
+    for &v in &c {
+        if v > 1.0 {
+            t = t.min((1.0 - g) / (v - g));
+        } else if v < 0.0 {
+            t = t.min(g / (g - v));
+        }
+    }
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    c.map(|v| (g + t * (v - g)).clamp(0.0, 1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn apply(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
+    }
+
+    #[test]
+    fn white_maps_to_white() {
+        for (enc, from) in [
+            (ColorEncoding::Rgb, Primaries::RADIANCE),
+            (ColorEncoding::Rgb, Primaries::SRGB),
+            (ColorEncoding::Xyz, Primaries::RADIANCE),
+        ] {
+            let m = conversion(enc, from, Primaries::SRGB).unwrap();
+            let w = apply(&m, [1.0, 1.0, 1.0]);
+            for c in w {
+                assert!((c - 1.0).abs() < 1e-9, "{enc:?} white -> {w:?}");
+            }
+        }
+        let m = conversion(ColorEncoding::Rgb, Primaries::SRGB, Primaries::SRGB).unwrap();
+        let r = apply(&m, [1.0, 0.0, 0.0]);
+        assert!((r[0] - 1.0).abs() < 1e-9 && r[1].abs() < 1e-9, "same space is identity {r:?}");
+    }
+
+    #[test]
+    fn clipping_keeps_luminance_and_stays_in_gamut() {
+        let lum = [0.2126f32, 0.7152, 0.0722];
+        let c = [1.6f32, 0.2, 0.1];
+        let y = lum[0] * c[0] + lum[1] * c[1] + lum[2] * c[2];
+        let o = clip_toward_grey(c, lum);
+        let yo = lum[0] * o[0] + lum[1] * o[1] + lum[2] * o[2];
+        assert!(o.iter().all(|v| (0.0..=1.0).contains(v)), "in gamut {o:?}");
+        assert!((y - yo).abs() < 1e-5, "luminance kept {y} {yo}");
+        assert!(o[0] > o[1] && o[1] > o[2], "hue order kept {o:?}");
+        assert_eq!(clip_toward_grey([0.5, 0.4, 0.3], lum), [0.5, 0.4, 0.3], "inside untouched");
+        let neg = clip_toward_grey([0.5, -0.1, 0.3], lum);
+        assert!(neg.iter().all(|v| (0.0..=1.0).contains(v)), "negative pulled in {neg:?}");
+        let bright = clip_toward_grey([3.0, 3.0, 3.0], lum);
+        assert_eq!(bright, [1.0, 1.0, 1.0], "over-white clips to white");
+    }
+}

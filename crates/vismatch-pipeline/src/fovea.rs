@@ -1,0 +1,264 @@
+//! The foveal image (paper §4.1, eq 1): the picture box-filtered down to
+//! about one sample per degree, each sample standing for one fixation of a
+//! 1° fovea. Its samples are the adaptation luminances the histogram counts
+//! and, later, the veil's sources.
+
+use crate::num::{floor_index, to_f32};
+use crate::view::{triangle_solid_angle, View, FOVEAL_DIAMETER};
+use glam::DVec3;
+use ndarray::{Array3, ArrayView3, Axis};
+use rayon::prelude::*;
+
+/// Which rule sets the foveal grid size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FoveaRule {
+    /// One sample per degree at the view centre: `round(plane_extent / 1°)`,
+    /// at least 2, at most the picture's own size (upsampling adds no
+    /// information, and every pixel still weighs the same).
+    Paper,
+    /// pcond's `getfovimg`: the same size without the cap at the picture size.
+    Pcond,
+}
+
+/// Foveal grid size (columns, rows) for a view and picture (eq 1).
+pub fn foveal_size(view: &View, width: usize, height: usize, rule: FoveaRule) -> (usize, usize) {
+    let n = |extent: f64| -> usize {
+        let s = (extent / FOVEAL_DIAMETER + 0.5).floor();
+        // Bounded above: even a 360° view needs only 360 samples.
+        if s.is_finite() && s >= 2.0 {
+            floor_index(s.min(100_000.0))
+        } else {
+            2
+        }
+    };
+    let (mut fw, mut fh) = (n(view.plane_width()), n(view.plane_height()));
+    if rule == FoveaRule::Paper {
+        fw = fw.min(width.max(2));
+        fh = fh.min(height.max(2));
+    }
+    (fw, fh)
+}
+
+/// The foveal grid: one sample per cell, row 0 at the top like the picture.
+#[derive(Clone, Debug)]
+pub struct FovealImage {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Mean colour of each cell, shape (rows, columns, 3), raw picture units.
+    pub rgb: Array3<f32>,
+    /// Luminance of each cell, cd/m², row-major.
+    pub luminance: Vec<f64>,
+    /// Unit view direction of each cell's centre; `None` outside the
+    /// projection's image (fisheye corners).
+    pub direction: Vec<Option<DVec3>>,
+    /// Solid angle of each cell's visible part, steradians.
+    pub solid_angle: Vec<f64>,
+}
+
+/// For one output cell of a 1-D area-weighted box filter, the input indices
+/// it overlaps and by how much.
+fn box_weights(n_in: usize, n_out: usize) -> Vec<Vec<(usize, f64)>> {
+    let scale = n_in as f64 / n_out as f64;
+    (0..n_out)
+        .map(|j| {
+            let (a, b) = (j as f64 * scale, (j + 1) as f64 * scale);
+            let first = floor_index(a);
+            let last = floor_index(b.ceil()).min(n_in);
+            (first..last.max(first + 1).min(n_in))
+                .filter_map(|i| {
+                    let lo = a.max(i as f64);
+                    let hi = b.min(i as f64 + 1.0);
+                    let w = (hi - lo) / scale;
+                    (w > 0.0).then_some((i, w))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Area-weighted box filter of a (rows, columns, 3) picture to `fw`×`fh`.
+///
+/// Every input pixel contributes in proportion to the area it shares with an
+/// output cell, so sizes need not divide and every pixel weighs the same
+/// overall. Sums are in f64; rows are filtered in parallel, each by one
+/// thread, so the result does not depend on the thread count.
+pub fn box_filter(pixels: ArrayView3<f32>, fw: usize, fh: usize) -> Array3<f32> {
+    let (h, w, _) = pixels.dim();
+    let xw = box_weights(w, fw);
+    let yw = box_weights(h, fh);
+    // Horizontal pass: every input row to fw columns.
+    let rows: Vec<Vec<[f64; 3]>> = pixels
+        .axis_iter(Axis(0))
+        .into_par_iter()
+        .map(|row| {
+            xw.iter()
+                .map(|taps| {
+                    let mut s = [0.0f64; 3];
+                    for &(i, wt) in taps {
+                        for (c, sc) in s.iter_mut().enumerate() {
+                            *sc += f64::from(row[[i, c]]) * wt;
+                        }
+                    }
+                    s
+                })
+                .collect()
+        })
+        .collect();
+    // Vertical pass.
+    let mut out = Array3::<f32>::zeros((fh, fw, 3));
+    out.axis_iter_mut(Axis(0)).into_par_iter().zip(yw.par_iter()).for_each(|(mut orow, taps)| {
+        for x in 0..fw {
+            let mut s = [0.0f64; 3];
+            for &(j, wt) in taps {
+                for (c, sc) in s.iter_mut().enumerate() {
+                    *sc += rows[j][x][c] * wt;
+                }
+            }
+            for (c, sc) in s.iter().enumerate() {
+                orow[[x, c]] = to_f32(*sc);
+            }
+        }
+    });
+    out
+}
+
+impl FovealImage {
+    /// Build the foveal image of `pixels` for `view`: box filter, luminance
+    /// (`lum_coef` · rgb, in cd/m² per raw unit), directions and solid angles.
+    pub fn new(
+        pixels: ArrayView3<f32>,
+        view: &View,
+        size: (usize, usize),
+        lum_coef: [f64; 3],
+    ) -> Self {
+        let (fw, fh) = size;
+        let rgb = box_filter(pixels, fw, fh);
+        let luminance = rgb
+            .outer_iter()
+            .flat_map(|row| {
+                row.outer_iter()
+                    .map(|p| {
+                        let l = lum_coef[0] * f64::from(p[0])
+                            + lum_coef[1] * f64::from(p[1])
+                            + lum_coef[2] * f64::from(p[2]);
+                        if l.is_finite() {
+                            l.max(0.0)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let (direction, solid_angle) = sample_geometry(view, fw, fh);
+        FovealImage { width: fw, height: fh, rgb, luminance, direction, solid_angle }
+    }
+}
+
+/// Centre directions and solid angles of a `fw`×`fh` grid over `view`.
+///
+/// Each cell's solid angle is summed over 2×2 sub-cells, each split into two
+/// spherical triangles; sub-cells with a corner outside the image (fisheye
+/// rim) are left out, so rim cells count only their visible part.
+pub fn sample_geometry(view: &View, fw: usize, fh: usize) -> (Vec<Option<DVec3>>, Vec<f64>) {
+    let dir_at = |x: f64, y_from_top: f64| view.direction(x, 1.0 - y_from_top);
+    let cells: Vec<(Option<DVec3>, f64)> = (0..fw * fh)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = ((k % fw) as f64, (k / fw) as f64);
+            let centre = dir_at((i + 0.5) / fw as f64, (j + 0.5) / fh as f64);
+            let mut omega = 0.0;
+            const SUB: usize = 2;
+            for sj in 0..SUB {
+                for si in 0..SUB {
+                    let x0 = (i + si as f64 / SUB as f64) / fw as f64;
+                    let x1 = (i + (si + 1) as f64 / SUB as f64) / fw as f64;
+                    let y0 = (j + sj as f64 / SUB as f64) / fh as f64;
+                    let y1 = (j + (sj + 1) as f64 / SUB as f64) / fh as f64;
+                    if let (Some(a), Some(b), Some(c), Some(d)) =
+                        (dir_at(x0, y0), dir_at(x1, y0), dir_at(x1, y1), dir_at(x0, y1))
+                    {
+                        omega += triangle_solid_angle(a, b, c) + triangle_solid_angle(a, c, d);
+                    }
+                }
+            }
+            (centre, omega)
+        })
+        .collect();
+    cells.into_iter().unzip()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::view::{Projection, ViewOptions};
+    use ndarray::Array3;
+
+    #[test]
+    fn box_weights_cover_every_input_equally() {
+        for (n_in, n_out) in [(10, 3), (7, 7), (3, 10), (1, 2), (4000, 36)] {
+            let w = box_weights(n_in, n_out);
+            let mut per_input = vec![0.0; n_in];
+            for taps in &w {
+                let s: f64 = taps.iter().map(|t| t.1).sum();
+                assert!((s - 1.0).abs() < 1e-12, "cell weights sum to 1 ({n_in}->{n_out}): {s}");
+                for &(i, wt) in taps {
+                    per_input[i] += wt;
+                }
+            }
+            let expect = n_out as f64 / n_in as f64;
+            for (i, p) in per_input.iter().enumerate() {
+                assert!((p - expect).abs() < 1e-9, "input {i} weight {p} vs {expect}");
+            }
+        }
+    }
+
+    #[test]
+    fn box_filter_preserves_mean_and_worked_example() {
+        // 3 columns to 2: cell 0 = p0 + p1/2 over 1.5, cell 1 = p1/2 + p2 over 1.5.
+        let mut p = Array3::<f32>::zeros((1, 3, 3));
+        for (x, v) in [3.0f32, 6.0, 9.0].iter().enumerate() {
+            for c in 0..3 {
+                p[[0, x, c]] = *v;
+            }
+        }
+        let f = box_filter(p.view(), 2, 1);
+        assert!((f[[0, 0, 0]] - 4.0).abs() < 1e-6, "left {}", f[[0, 0, 0]]);
+        assert!((f[[0, 1, 1]] - 8.0).abs() < 1e-6, "right {}", f[[0, 1, 1]]);
+    }
+
+    #[test]
+    fn pcond_size_rule() {
+        let o = ViewOptions::parse("-vtv -vh 40 -vv 30").unwrap();
+        let v = View::resolve(&o, None, None, 400, 300, 1.0).unwrap().unwrap();
+        let expect_w = (2.0 * (20.0f64).to_radians().tan() / FOVEAL_DIAMETER + 0.5).floor();
+        let (w, _) = foveal_size(&v, 400, 300, FoveaRule::Pcond);
+        assert_eq!(w as f64, expect_w, "2 tan(20°)/1° rounded");
+        let o = ViewOptions::parse("-vta -vh 180 -vv 180").unwrap();
+        let v = View::resolve(&o, None, None, 512, 512, 1.0).unwrap().unwrap();
+        assert_eq!(foveal_size(&v, 512, 512, FoveaRule::Paper), (180, 180), "fisheye 1/deg");
+        let v = View::resolve(&ViewOptions::default(), Some(Projection::Equirect), None, 4, 2, 1.0)
+            .unwrap()
+            .unwrap();
+        assert_eq!(foveal_size(&v, 4, 2, FoveaRule::Paper), (4, 2), "capped at picture");
+        assert_eq!(foveal_size(&v, 4, 2, FoveaRule::Pcond), (360, 180), "pcond uncapped");
+        assert_eq!(foveal_size(&v, 1, 1, FoveaRule::Paper), (2, 2), "at least 2x2");
+    }
+
+    #[test]
+    fn fisheye_solid_angles_sum_to_sphere() {
+        // A 360° angular fisheye shows the whole sphere inside its circle.
+        let o = ViewOptions::parse("-vta -vh 360 -vv 360").unwrap();
+        let v = View::resolve(&o, None, None, 90, 90, 1.0).unwrap().unwrap();
+        let (dirs, omega) = sample_geometry(&v, 90, 90);
+        let total: f64 = omega.iter().sum();
+        let sphere = 4.0 * std::f64::consts::PI;
+        // Rim cells lose the sub-cells that cross the circle: a little under 4π.
+        assert!(total < sphere, "at most the sphere: {total}");
+        assert!(total > 0.97 * sphere, "nearly the sphere: {total}");
+        assert!(dirs[0].is_none(), "corner outside the circle");
+        assert!(dirs[45 * 90 + 45].is_some(), "centre inside");
+    }
+}

@@ -1,0 +1,539 @@
+//! The operator in the order it runs (paper §6, DESIGN §1): census, view,
+//! foveal image, histogram, adjustment (or the linear operator), and one
+//! fused per-pixel pass that maps luminance, converts colour and clips gamut.
+
+use crate::census::{self, Census};
+use crate::config::{Compat, Config, ConfigError, Contrast};
+use crate::display::{self, ColorError, Mat3, IDENTITY};
+use crate::fovea::{foveal_size, FoveaRule, FovealImage};
+use crate::num::{floor_index, to_f32};
+use crate::report::{
+    ms_since, ContrastReport, DisplayReport, FoveaReport, InputReport, LuminanceReport, Report,
+    Timings,
+};
+use crate::view::{default_view, View, ViewError, ViewOptions, ViewSource};
+use ndarray::{Array3, Axis};
+use rayon::prelude::*;
+use std::time::Instant;
+use vismatch_histogram::{
+    self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
+    HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
+};
+use vismatch_io::{ColorEncoding, HdrPicture, Primaries};
+
+/// RADIANCE's luminous efficacy of its white, lm/W (`WHTEFFICACY`).
+pub const WHITE_EFFICACY: f64 = 179.0;
+
+/// Where the mapped picture goes, which decides its colour space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// 8/16-bit sRGB files: linear sRGB primaries, gamut-clipped to [0, 1]
+    /// (the writer applies the transfer function).
+    Srgb,
+    /// Floating-point files (.hdr, .exr, .pfm): display-relative values in the
+    /// picture's own RGB primaries, or RADIANCE's for XYZ pictures, like pcond.
+    Native,
+}
+
+/// Why a run failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    /// A bad setting.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A bad view (header or options).
+    #[error("view: {0}")]
+    View(#[from] ViewError),
+    /// Unusable primaries.
+    #[error(transparent)]
+    Color(#[from] ColorError),
+    /// Strict mode found pixels that are not finite and non-negative.
+    #[error("{nonfinite} non-finite and {negative} negative pixels (refused by --strict)")]
+    BadPixels {
+        /// Count of NaN/infinite pixels.
+        nonfinite: u64,
+        /// Count of negative pixels.
+        negative: u64,
+    },
+    /// The histogram stage refused its input.
+    #[error("histogram: {0}")]
+    Histogram(#[from] hist::HistogramError),
+}
+
+/// The mapped picture and its report.
+#[derive(Debug)]
+pub struct Rendered {
+    /// Display values, shape (rows, columns, 3), in the target's colour space.
+    pub pixels: Array3<f32>,
+    /// The primaries of `pixels`.
+    pub primaries: Primaries,
+    /// The view used (for output headers).
+    pub view: View,
+    /// What happened.
+    pub report: Report,
+}
+
+/// Options of a run that are not about the picture's look.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Refuse pictures with NaN, infinite or negative pixels.
+    pub strict: bool,
+}
+
+/// The world-to-display luminance mapping that was chosen.
+#[derive(Clone, Debug)]
+pub enum Mapping {
+    /// The histogram-adjusted curve (eq 4 under a ceiling).
+    Histogram(ToneCurve),
+    /// The linear operator (DESIGN §1.11).
+    Linear(LinearOperator),
+    /// Nothing in the picture is above the visibility floor.
+    Black,
+}
+
+impl Mapping {
+    /// Display luminance for the mapping table: clamped to the display.
+    pub fn display_luminance(&self, lw: f64) -> f64 {
+        match self {
+            Mapping::Histogram(c) => c.display_luminance(lw),
+            Mapping::Linear(l) => l.display_luminance(lw),
+            Mapping::Black => 0.0,
+        }
+    }
+
+    /// Display-relative value of a pixel of world luminance `lw` (DESIGN §1.10).
+    #[inline]
+    pub fn display_value(&self, lw: f64, ld_min: f64, ld_max: f64) -> f64 {
+        match self {
+            // pcond's display model: the black level Ldmin adds to every value.
+            Mapping::Histogram(c) => (c.display_luminance(lw) - ld_min) / (ld_max - ld_min),
+            // pcond's linear operator scales without offset or clamp; the
+            // display encoding clips what does not fit.
+            Mapping::Linear(l) => l.display_luminance_unclamped(lw) / ld_max,
+            Mapping::Black => 0.0,
+        }
+    }
+}
+
+/// cd/m² per raw unit of R, G, B for this picture.
+pub fn luminance_coefficients(pic: &HdrPicture, config: &Config) -> [f64; 3] {
+    let info = &pic.info;
+    let exposure =
+        if info.exposure.is_finite() && info.exposure > 0.0 { info.exposure } else { 1.0 };
+    match info.encoding {
+        ColorEncoding::Xyz => {
+            let k = config.luminance_scale.unwrap_or(1.0);
+            [0.0, k / exposure, 0.0]
+        }
+        _ => {
+            let k = config.luminance_scale.unwrap_or(WHITE_EFFICACY);
+            let y = info
+                .primaries
+                .and_then(|p| p.luminance_coefficients())
+                .or_else(|| Primaries::RADIANCE.luminance_coefficients())
+                .unwrap_or([0.265, 0.670, 0.065]);
+            y.map(|c| c * k / exposure)
+        }
+    }
+}
+
+/// Resolve the view of the picture from its header and the configuration.
+fn resolve_view(pic: &HdrPicture, config: &Config) -> Result<(View, ViewSource), ViewError> {
+    let mut opts = ViewOptions::default();
+    if let Some(v) = &pic.info.view {
+        // A header view RADIANCE itself could not parse is no view at all,
+        // as in pcond (its `sscanview` skips what it does not know).
+        if opts.merge(v).is_err() {
+            opts = ViewOptions::default();
+        }
+    }
+    if let Some(v) = &config.view {
+        opts.merge(v)?;
+    }
+    let (w, h) = (pic.width(), pic.height());
+    let aspect = if pic.info.pixel_aspect.is_finite() && pic.info.pixel_aspect > 0.0 {
+        pic.info.pixel_aspect
+    } else {
+        1.0
+    };
+    Ok(match View::resolve(&opts, config.projection, config.fov, w, h, aspect)? {
+        Some(v) => (v, ViewSource::Given),
+        None => (default_view(w, h, aspect), ViewSource::Default40),
+    })
+}
+
+/// A stateless 64-bit mix (SplitMix64's finaliser). Hand-written because the
+/// point samples must depend only on their index, not on a generator's
+/// sequence, so any thread count gives the same samples.
+fn mix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// pcond's full-resolution point samples (16 per foveal sample, at most one
+/// per pixel), drawn here by stratified sampling with a fixed hash instead
+/// of pcond's `drand48` stream: one pixel at random within each of `n`
+/// equal runs of the picture, so the result is deterministic.
+fn point_samples(lum: &[f32], n: usize) -> Vec<f64> {
+    let total = lum.len();
+    if n == 0 || total == 0 {
+        return Vec::new();
+    }
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let u = (mix64(i as u64) >> 11) as f64 / (1u64 << 53) as f64;
+            let idx = floor_index((i as f64 + u) * total as f64 / n as f64).min(total - 1);
+            f64::from(lum[idx])
+        })
+        .collect()
+}
+
+/// Run the operator on `pic`, consuming it (pixels are mapped in place).
+pub fn run(
+    pic: HdrPicture,
+    config: &Config,
+    target: Target,
+    opts: RunOptions,
+) -> Result<Rendered, PipelineError> {
+    config.validate()?;
+    let display = DisplayRange::new(config.display_max, config.display_range)?;
+    let mut timings = Timings::default();
+    let mut decisions = Vec::new();
+    let (w, h) = (pic.width(), pic.height());
+    let format = pic.info.format.name();
+    let encoding = pic.info.encoding;
+    let src_primaries = pic.info.primaries.unwrap_or(Primaries::RADIANCE);
+
+    // Census and repair of bad pixels.
+    let t = Instant::now();
+    let coef = luminance_coefficients(&pic, config);
+    let (view, view_source) = resolve_view(&pic, config)?;
+    let mut pixels = pic.pixels;
+    let census: Census = if opts.strict {
+        let c = census::census(pixels.view());
+        if !c.is_clean() {
+            return Err(PipelineError::BadPixels {
+                nonfinite: c.nonfinite_pixels,
+                negative: c.negative_pixels,
+            });
+        }
+        c
+    } else {
+        census::repair(&mut pixels)
+    };
+    if !census.is_clean() {
+        decisions.push(format!(
+            "repaired {} non-finite and {} negative pixels (NaN, -inf and negatives to 0, \
+             +inf to the channel's largest finite value)",
+            census.nonfinite_pixels, census.negative_pixels
+        ));
+    }
+    let mut lum = census::luminances(pixels.view(), coef);
+    timings.census = Some(ms_since(t));
+    if view_source == ViewSource::Default40 {
+        decisions.push(format!(
+            "no usable view in the picture or options: pcond's rule, {:.1}°x{:.1}° perspective",
+            view.horiz, view.vert
+        ));
+    }
+
+    // Foveal image (eq 1).
+    let t = Instant::now();
+    let rule = match config.compat {
+        Compat::Paper => FoveaRule::Paper,
+        Compat::Pcond => FoveaRule::Pcond,
+    };
+    let fsize = foveal_size(&view, w, h, rule);
+    let fovea = FovealImage::new(pixels.view(), &view, fsize, coef);
+    timings.fovea = Some(ms_since(t));
+
+    // Histogram of adaptation luminances (§4.2).
+    let t = Instant::now();
+    let spec = match config.compat {
+        Compat::Paper => HistogramSpec { bins: config.bins, ..HistogramSpec::paper() },
+        Compat::Pcond => HistogramSpec { bins: config.bins, ..HistogramSpec::pcond() },
+    };
+    let histogram = match config.compat {
+        Compat::Paper => LogHistogram::from_samples(&fovea.luminance, &spec),
+        Compat::Pcond => {
+            // Bounds from foveal and point samples together, points weighted
+            // to the foveal total (pcond's `comphist`).
+            let n = (16 * fovea.luminance.len()).min(lum.len());
+            let points = point_samples(&lum, n);
+            let (lo, hi) = fovea
+                .luminance
+                .iter()
+                .chain(points.iter())
+                .fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| (lo.min(l), hi.max(l)));
+            HistogramBuilder::new(lo, hi, &spec).map(|mut b| {
+                for &l in &fovea.luminance {
+                    b.add(l, 1.0);
+                }
+                b.add_point_samples(&points);
+                b.build()
+            })
+        }
+    };
+    let histogram = match histogram {
+        Ok(h) if h.total() > 0.0 => Some(h),
+        Ok(_) | Err(hist::HistogramError::NoVisibleSamples { .. }) => None,
+        Err(e) => return Err(e.into()),
+    };
+    let mut contrast = ContrastReport::new(config.contrast, config.compat, config.bins);
+    let (mapping, table) = match &histogram {
+        Some(hg) => {
+            contrast.histogram_range = [hg.bw_min().exp(), hg.bw_max().exp()];
+            let mapping =
+                choose_mapping(hg, config, &display, coef, &mut contrast, &mut decisions)?;
+            let table: Vec<[f64; 2]> = (0..hg.bins())
+                .map(|i| {
+                    let lw = hg.bin_center(i).exp();
+                    [lw, mapping.display_luminance(lw)]
+                })
+                .collect();
+            (mapping, table)
+        }
+        None => {
+            decisions.push(
+                "no sample is above the histogram floor: nothing is visible, the picture is black"
+                    .to_string(),
+            );
+            (Mapping::Black, Vec::new())
+        }
+    };
+    if let Mapping::Linear(op) = &mapping {
+        contrast.operator = "linear";
+        contrast.linear_scale = Some(op.scale());
+    }
+    timings.histogram = Some(ms_since(t));
+
+    // The fused per-pixel pass.
+    let t = Instant::now();
+    let (matrix, out_primaries, lum_out) = output_space(encoding, src_primaries, target)?;
+    map_pixels(&mut pixels, &lum, &mapping, &display, coef, &matrix, lum_out, target);
+    timings.map = Some(ms_since(t));
+
+    let stats = census::stats(&mut lum);
+    drop(lum);
+    let report = Report {
+        input: InputReport {
+            path: String::new(),
+            width: w,
+            height: h,
+            format,
+            projection: view.projection.name(),
+            fov_deg: [view.horiz, view.vert],
+            view_source,
+            luminance_per_unit: coef_norm(coef),
+        },
+        luminance: LuminanceReport {
+            stats,
+            nonfinite_pixels: census.nonfinite_pixels,
+            negative_pixels: census.negative_pixels,
+        },
+        fovea: FoveaReport { width: fovea.width, height: fovea.height },
+        contrast,
+        display: DisplayReport { max: display.ld_max(), range: config.display_range },
+        mapping: table,
+        timings_ms: timings,
+        decisions,
+    };
+    Ok(Rendered { pixels, primaries: out_primaries, view, report })
+}
+
+/// The histogram adjustment, or the linear operator where it is asked for or
+/// the scene needs no compression (DESIGN §1.8, §1.11).
+fn choose_mapping(
+    histogram: &LogHistogram,
+    config: &Config,
+    display: &DisplayRange,
+    coef: [f64; 3],
+    contrast: &mut ContrastReport,
+    decisions: &mut Vec<String>,
+) -> Result<Mapping, PipelineError> {
+    let display = *display;
+    let log_average = histogram.log_average().unwrap_or(1.0);
+    let ceiling_fn = vismatch_tvi::threshold;
+    let ceiling = match config.contrast {
+        Contrast::Human => Ceiling::Human(&ceiling_fn),
+        Contrast::Linear => Ceiling::Linear,
+        Contrast::None => Ceiling::None,
+    };
+    let linear_for = |why: String, decisions: &mut Vec<String>| -> Result<Mapping, PipelineError> {
+        decisions.push(why);
+        let op = match config.exposure_ev {
+            Some(ev) => {
+                let raw_to_display = 2f64.powf(ev);
+                // display value = raw × 2^EV, Ld = value × Ldmax, Lw = raw × k.
+                LinearOperator::with_scale(
+                    raw_to_display * display.ld_max() / coef_norm(coef),
+                    &display,
+                )?
+            }
+            None => LinearOperator::from_log_average(log_average, &display, &ceiling)?,
+        };
+        Ok(Mapping::Linear(op))
+    };
+    let (lw_lo, lw_hi) = (histogram.bw_min().exp(), histogram.bw_max().exp());
+    let mapping = if config.linear || config.exposure_ev.is_some() {
+        linear_for("linear operator requested".to_string(), decisions)?
+    } else if histogram.fits_display(&display) {
+        contrast.linear_fallback = true;
+        linear_for(
+            format!(
+                "scene range {:.3e}..{:.3e} cd/m² ({:.1}:1) fits the display's {:.0}:1: \
+                 linear operator",
+                lw_lo,
+                lw_hi,
+                lw_hi / lw_lo,
+                config.display_range
+            ),
+            decisions,
+        )?
+    } else {
+        // Both modes stop on the current total (pcond since 2021): the
+        // paper's rule on the original total lets the last pass trim up to
+        // 2.5% of the original from a histogram that has already shrunk,
+        // which left slopes up to 1.9× the ceiling in our property tests.
+        // The paper mode maps with the freshly trimmed histogram; pcond's
+        // curve lags one pass (its `mkcumf` runs at the top of the loop).
+        let aopts = AdjustOptions {
+            ceiling,
+            tolerance: config.tolerance,
+            stop_rule: StopRule::CurrentTotal,
+            final_cumulative: match config.compat {
+                Compat::Paper => FinalCumulative::Trimmed,
+                Compat::Pcond => FinalCumulative::BeforeLastPass,
+            },
+            ..AdjustOptions::paper(ceiling)
+        };
+        match hist::adjust(histogram, &display, &aopts)? {
+            Adjustment::Compressed { curve, iterations, trimmed_fraction } => {
+                contrast.iterations = iterations;
+                decisions.push(format!(
+                    "histogram adjustment under the {} ceiling: {} iterations, {:.1}% of the \
+                     samples trimmed",
+                    config.contrast.name(),
+                    iterations,
+                    100.0 * trimmed_fraction
+                ));
+                Mapping::Histogram(curve)
+            }
+            Adjustment::NoCompressionNeeded { iterations } => {
+                contrast.iterations = iterations;
+                contrast.linear_fallback = true;
+                linear_for(
+                    format!(
+                        "the {} ceiling trimmed the histogram below {:.1}% of its total after \
+                         {iterations} iterations: no compression needed, linear operator",
+                        config.contrast.name(),
+                        100.0 * config.tolerance
+                    ),
+                    decisions,
+                )?
+            }
+        }
+    };
+    Ok(mapping)
+}
+
+/// cd/m² per raw unit of a white (R = G = B) or Y value.
+fn coef_norm(coef: [f64; 3]) -> f64 {
+    coef[0] + coef[1] + coef[2]
+}
+
+/// The matrix from picture values to output values, the output primaries and
+/// the output's luminance weights (for gamut clipping), for [`map_pixels`].
+pub fn output_space(
+    encoding: ColorEncoding,
+    src: Primaries,
+    target: Target,
+) -> Result<(Mat3, Primaries, [f32; 3]), ColorError> {
+    let dest = match (target, encoding) {
+        (Target::Srgb, _) => Primaries::SRGB,
+        (Target::Native, ColorEncoding::Xyz) => Primaries::RADIANCE,
+        (Target::Native, _) => src,
+    };
+    let m = if target == Target::Native && encoding != ColorEncoding::Xyz {
+        IDENTITY
+    } else {
+        display::conversion(encoding, src, dest)?
+    };
+    let y = dest.luminance_coefficients().ok_or(ColorError::Degenerate(dest))?;
+    Ok((m, dest, y.map(to_f32)))
+}
+
+/// Map every pixel: luminance to display luminance, display-relative value
+/// (DESIGN §1.10), colour conversion and, for sRGB targets, gamut clipping.
+/// One pass over the picture, rows in parallel, no allocation. `lum` is the
+/// per-pixel luminance ([`crate::census::luminances`]), `coef` the
+/// [`luminance_coefficients`], and `m`, `lum_out` come from [`output_space`].
+#[allow(clippy::too_many_arguments, reason = "one fused pass over the picture's own parts")]
+pub fn map_pixels(
+    pixels: &mut Array3<f32>,
+    lum: &[f32],
+    mapping: &Mapping,
+    display: &DisplayRange,
+    coef: [f64; 3],
+    m: &Mat3,
+    lum_out: [f32; 3],
+    target: Target,
+) {
+    let (ld_min, ld_max) = (display.ld_min(), display.ld_max());
+    let w = pixels.dim().1;
+    let mf: [[f32; 3]; 3] = m.map(|r| r.map(to_f32));
+    let k = coef_norm(coef);
+    pixels.axis_iter_mut(Axis(0)).into_par_iter().zip(lum.par_chunks(w.max(1))).for_each(
+        |(mut row, lrow)| {
+            for (mut px, &l) in row.outer_iter_mut().zip(lrow) {
+                let lw = f64::from(l);
+                // Below the histogram's floor the curve gives Ldmin, i.e. black.
+                let mult = if lw <= 0.0 {
+                    0.0
+                } else {
+                    let v = mapping.display_value(lw, ld_min, ld_max);
+                    // Scale the colour so its luminance, in display-relative
+                    // units, is v: pcond's `mapscan`.
+                    let mult = v.max(0.0) * k / lw;
+                    if mult.is_finite() {
+                        mult
+                    } else {
+                        0.0
+                    }
+                };
+                let mult = to_f32(mult);
+                let c = [px[0], px[1], px[2]].map(|v| v * mult);
+                let mut o = [0.0f32; 3];
+                for (i, oi) in o.iter_mut().enumerate() {
+                    *oi = mf[i][0] * c[0] + mf[i][1] * c[1] + mf[i][2] * c[2];
+                }
+                if target == Target::Srgb {
+                    o = display::clip_toward_grey(o, lum_out);
+                }
+                for (i, oi) in o.iter().enumerate() {
+                    px[i] = if oi.is_finite() { *oi } else { 0.0 };
+                }
+            }
+        },
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_samples_are_deterministic_and_spread() {
+        let lum: Vec<f32> = (0..1000).map(|i| i as f32).collect();
+        let a = point_samples(&lum, 100);
+        let b = point_samples(&lum, 100);
+        assert_eq!(a, b, "deterministic");
+        for (i, v) in a.iter().enumerate() {
+            assert!(floor_index(*v / 10.0) == i, "sample {i} in its own stratum: {v}");
+        }
+    }
+}

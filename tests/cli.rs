@@ -1,0 +1,212 @@
+//! The binary as a process: outputs, exit codes, messages, and that a failed
+//! run writes nothing and damages nothing (DESIGN §3).
+
+use crate::util::*;
+use predicates::prelude::*;
+
+const VIEW: &str = "-vtv -vh 60 -vv 45";
+
+fn scene(dir: &std::path::Path) -> std::path::PathBuf {
+    write_hdr(dir, "window.hdr", &window_scene(160, 120, 20.0, 5000.0), Some(VIEW))
+}
+
+/// The largest luminance of the scene, cd/m².
+fn scene_max() -> f64 {
+    let p = window_scene(160, 120, 20.0, 5000.0);
+    f64::from(p.iter().cloned().fold(0.0f32, f32::max) * K)
+}
+
+#[test]
+fn writes_every_output_format() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    for ext in ["png", "jpg", "tif", "hdr", "exr", "pfm"] {
+        let out = d.path().join(format!("out.{ext}"));
+        vismatch().arg(&input).arg("-o").arg(&out).assert().success();
+        let pic = std::fs::metadata(&out).expect("output exists");
+        assert!(pic.len() > 100, "{ext} output has content");
+        if matches!(ext, "hdr" | "exr" | "pfm") {
+            let p = vismatch::io::read_picture(&out, &Default::default()).expect("reads back");
+            assert_eq!((p.width(), p.height()), (160, 120), "{ext} size");
+            let max = p.pixels.iter().cloned().fold(0.0f32, f32::max);
+            assert!(max > 0.5 && max <= 1.05, "{ext}: display-relative values, max {max}");
+        }
+    }
+    // No temporary files left beside the outputs.
+    let stray: Vec<_> = std::fs::read_dir(d.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(stray.is_empty(), "temporary files left: {stray:?}");
+}
+
+#[test]
+fn png_depth_16_and_tiff_default_16() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    let png = d.path().join("o16.png");
+    vismatch().arg(&input).arg("-o").arg(&png).args(["--depth", "16"]).assert().success();
+    let img = image::open(&png).unwrap();
+    assert_eq!(img.color(), image::ColorType::Rgb16, "16-bit PNG");
+    let tif = d.path().join("o.tif");
+    vismatch().arg(&input).arg("-o").arg(&tif).assert().success();
+    assert_eq!(image::open(&tif).unwrap().color(), image::ColorType::Rgb16, "16-bit TIFF");
+    let png8 = d.path().join("o8.png");
+    vismatch().arg(&input).arg("-o").arg(&png8).assert().success();
+    assert_eq!(image::open(&png8).unwrap().color(), image::ColorType::Rgb8, "8-bit PNG default");
+}
+
+#[test]
+fn map_and_json_reports() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    let (map, json) = (d.path().join("m.txt"), d.path().join("r.json"));
+    vismatch()
+        .arg(&input)
+        .arg("-o")
+        .arg(d.path().join("o.png"))
+        .arg("--map")
+        .arg(&map)
+        .arg("--json")
+        .arg(&json)
+        .assert()
+        .success();
+    let m = read_map(&map);
+    assert_eq!(m.len(), 100, "one line per bin");
+    for w in m.windows(2) {
+        assert!(w[1].0 > w[0].0, "world luminance increases");
+        assert!(w[1].1 >= w[0].1, "mapping is monotonic");
+    }
+    assert!(m.iter().all(|&(_, ld)| (1.0..=100.0 + 1e-9).contains(&ld)), "within display");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["input"]["width"], 160, "width");
+    assert_eq!(r["input"]["projection"], "perspective", "projection");
+    assert_eq!(r["input"]["fov_deg"][0], 60.0, "fov from header");
+    assert_eq!(r["contrast"]["ceiling"], "human", "default ceiling");
+    assert_eq!(r["contrast"]["linear_fallback"], false, "needs compression");
+    assert_eq!(r["display"]["max"], 100.0, "display");
+    assert_eq!(r["mapping"].as_array().unwrap().len(), 100, "mapping in report");
+    let lum = &r["luminance"];
+    let max = lum["max"].as_f64().unwrap();
+    let expect = scene_max();
+    assert!((max - expect).abs() / expect < 0.01, "max luminance {max} vs {expect} (RGBE ~1%)");
+    assert_eq!(lum["nonfinite_pixels"], 0, "clean input");
+    for stage in ["read", "fovea", "histogram", "map", "write", "total"] {
+        assert!(r["timings_ms"][stage].as_f64().is_some(), "timing for {stage}");
+    }
+    assert!(r["timings_ms"].get("veil").is_none(), "no timing for a stage that did not run");
+    // fovea: 2 tan(30°)/1° ≈ 66 columns, capped by nothing here.
+    assert_eq!(r["fovea"]["width"], 66, "eq 1 foveal width");
+}
+
+#[test]
+fn explain_prints_decisions() {
+    let d = tempfile::tempdir().unwrap();
+    let input = write_hdr(d.path(), "flat.hdr", &constant(32, 32, 50.0), None);
+    vismatch()
+        .arg(&input)
+        .arg("-o")
+        .arg(d.path().join("o.png"))
+        .arg("--explain")
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("pcond's rule"))
+        .stderr(predicate::str::contains("linear operator"));
+}
+
+#[test]
+fn bad_arguments_exit_1_with_one_line() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    let out = d.path().join("o.png");
+    for args in [
+        vec!["--display-range", "0.5"],
+        vec!["--display-max", "-3"],
+        vec!["--contrast", "fancy"],
+        vec!["--fov", "wide"],
+        vec!["--depth", "12"],
+        vec!["--view", "-vtq"],
+    ] {
+        let a = vismatch().arg(&input).arg("-o").arg(&out).args(&args).assert().code(1);
+        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        assert_eq!(err.lines().count(), 1, "{args:?}: one line: {err}");
+        assert!(err.starts_with("vismatch: error: "), "{args:?}: prefix: {err}");
+    }
+    let a = vismatch().arg(&input).arg("-o").arg(d.path().join("o.gif")).assert().code(1);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("o.gif: unknown output format"), "names the file: {err}");
+    assert!(!out.exists(), "nothing written");
+}
+
+#[test]
+fn display_range_message_names_value_and_range() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    vismatch()
+        .arg(&input)
+        .args(["-o", "x.png", "--display-range", "0.5"])
+        .assert()
+        .code(1)
+        .stderr("vismatch: error: invalid display range 0.5 (expected 1 < range <= 1e8)\n");
+}
+
+#[test]
+fn bad_inputs_exit_2_and_write_nothing() {
+    let d = tempfile::tempdir().unwrap();
+    let good = std::fs::read(scene(d.path())).unwrap();
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("empty.hdr", vec![]),
+        ("garbage.hdr", b"this is not a picture at all\n\x00\x01\x02".to_vec()),
+        ("header-only.hdr", b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n".to_vec()),
+        ("zero.hdr", b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 0 +X 10\n".to_vec()),
+        ("huge.hdr", b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n".to_vec()),
+        ("truncated.hdr", good[..good.len() / 2].to_vec()),
+        ("truncated-header.hdr", good[..20].to_vec()),
+    ];
+    for (name, bytes) in cases {
+        let input = d.path().join(name);
+        std::fs::write(&input, &bytes).unwrap();
+        let out = d.path().join(format!("{name}.png"));
+        let a = vismatch().arg(&input).arg("-o").arg(&out).assert().code(2);
+        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        assert_eq!(err.lines().count(), 1, "{name}: one line: {err}");
+        assert!(
+            err.starts_with(&format!("vismatch: error: {}: ", input.display())),
+            "{name}: {err}"
+        );
+        assert!(!out.exists(), "{name}: no output file");
+    }
+    let a = vismatch()
+        .arg(d.path().join("missing.hdr"))
+        .arg("-o")
+        .arg(d.path().join("m.png"))
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&a.get_output().stderr).contains("missing.hdr"), "names file");
+    vismatch().arg(d.path()).arg("-o").arg(d.path().join("dir.png")).assert().code(2);
+}
+
+#[test]
+fn failed_run_leaves_existing_output_intact() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("precious.png");
+    std::fs::write(&out, b"keep me").unwrap();
+    let bad = d.path().join("bad.hdr");
+    std::fs::write(&bad, b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 10 +X 10\n\x02\x02").unwrap();
+    vismatch().arg(&bad).arg("-o").arg(&out).assert().code(2);
+    assert_eq!(std::fs::read(&out).unwrap(), b"keep me", "existing output untouched");
+}
+
+#[test]
+fn unwritable_output_exits_3() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    let out = d.path().join("no-such-dir").join("o.png");
+    let a = vismatch().arg(&input).arg("-o").arg(&out).assert().code(3);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("o.png") && err.contains("does not exist"), "{err}");
+    let a = vismatch().arg(&input).arg("-o").arg(d.path()).assert();
+    assert!(matches!(a.get_output().status.code(), Some(1) | Some(3)), "directory as output");
+}
