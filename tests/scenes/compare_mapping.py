@@ -140,7 +140,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("pictures", nargs="*", help="RADIANCE pictures (default: render.sh's)")
     ap.add_argument("--pair", action="append", metavar="PCOND_OPTS::B_OPTS",
-                    help=f"options for pcond and for B, split by '::'; write --pair='-h::--contrast human' (repeatable; default {DEFAULT_PAIRS})")
+                    help="options for pcond and for B, split by '::'; write --pair='-h::--contrast human' "
+                         f"(repeatable; default {DEFAULT_PAIRS})")
     ap.add_argument("--b", default="vismatch", choices=["vismatch", "vismatch-pcond", "pcond", "pcond-flipped"],
                     help="what the second mapping comes from (default vismatch)")
     ap.add_argument("--keep", metavar="DIR", help="keep the mapping files in DIR")

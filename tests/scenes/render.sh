@@ -17,14 +17,17 @@
 # .rad, every file it names, transitively, and the view), the render options, the
 # pipeline below and the pyradiance version, so a re-run renders only what changed.
 #
-# Each render: oconv; an overture rpict at 1/4 size that fills an ambient cache; the
-# picture at twice the size with that cache; pfilt down by 2 (anti-aliasing).
+# Each render: oconv -f (a frozen octree, holding the whole scene); an overture
+# rpict at 1/4 size that fills an ambient cache; the picture at twice the size with
+# that cache; pfilt down by 2 (anti-aliasing).
 # rpict's default -u- (correlated quasi-Monte Carlo sampling) makes a render
 # repeatable: the same inputs give the same picture, byte for byte apart from the
-# CAPDATE/GMT header lines (checked on this machine).
+# CAPDATE/GMT header lines (checked here, also with two renders running at once).
 #
-# Measured (2 cores shared with other work, VISMATCH_JOBS=2, RADIANCE 6.0a from
-# pyradiance 1.3.1): the whole set renders in TOTAL_TIME_PLACEHOLDER.
+# Measured time for the whole set from an empty cache (RADIANCE 6.0a from pyradiance
+# 1.3.1, VISMATCH_JOBS=2, 2 cores): 2 to 2 1/4 min wall, 3 1/2 min of CPU; 4 min 45 s
+# wall while other builds loaded the cores (load average 4-5).  Each office render
+# is about 35 s, lamps 15 s, panel 18 s, tiny-sources 29 s.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -37,17 +40,17 @@ pyradiance_version=1.3.1
 # The scenes: name, view file, final size, rpict options.  The .rad is <name>.rad.
 scene_table() {
 	cat <<'EOF'
-office          office.vf          512 384  -ab 2 -ad 1024 -as 256 -aa .12 -ar 512 -lw 2e-3
-office-dim2     office.vf          512 384  -ab 2 -ad 1024 -as 256 -aa .12 -ar 512 -lw 2e-3
-office-dim4     office.vf          512 384  -ab 2 -ad 1024 -as 256 -aa .12 -ar 512 -lw 2e-3
-office-fisheye  office-fisheye.vf  512 512  -ab 2 -ad 1024 -as 256 -aa .12 -ar 512 -lw 2e-3
+office          office.vf          512 384  -ab 2 -ad 512 -as 256 -aa .15 -ar 512 -lw 2e-3
+office-dim2     office.vf          512 384  -ab 2 -ad 512 -as 256 -aa .15 -ar 512 -lw 2e-3
+office-dim4     office.vf          512 384  -ab 2 -ad 512 -as 256 -aa .15 -ar 512 -lw 2e-3
+office-fisheye  office-fisheye.vf  512 512  -ab 2 -ad 512 -as 256 -aa .15 -ar 512 -lw 2e-3
 lamps           lamps.vf           512 384  -ab 1 -ad 512 -as 128 -aa .12 -ar 128 -dt .2 -dc .25 -ds 0
 panel           panel.vf           512 384  -ab 1 -ad 512 -as 128 -aa .12 -ar 128 -dt .2 -dc .25
 tiny-sources    tiny-sources.vf    512 384  -ab 1 -ad 256 -as 64 -aa .15 -ar 256 -dt .2 -dc .25
 EOF
 }
 # Fixed steps, part of the hash: overture size divisor, final oversampling, pixel options.
-pipeline="overture/4 final*2 -ps 2 -pt .05 -pj .6 | pfilt -1 -x /2 -y /2 -r .6"
+pipeline="oconv -f; overture/4 final*2 -ps 2 -pt .05 -pj .6 | pfilt -1 -x /2 -y /2 -r .6"
 
 die() { echo "render.sh: $*" >&2; exit 1; }
 
@@ -93,13 +96,17 @@ render_one() { # name vf w h opts out
 	local name=$1 vf=$2 w=$3 h=$4 opts=$5 out=$6
 	local tmp; tmp=$(mktemp -d "${TMPDIR:-/tmp}/vismatch-render.XXXXXX")
 	local t0=$SECONDS
+	# oconv runs here (the .rad files name their parts relative to this directory);
+	# rpict runs in $tmp, finding .cal files through RAYPATH, so that the picture's
+	# header names no temporary path and is the same from run to run.
 	(
-		cd "$here"
+		cd "$here" && oconv -f "$name.rad" > "$tmp/scene.oct" && cp "$vf" "$tmp/" && cd "$tmp"
+		export RAYPATH="$here:$RAYPATH"
 		# shellcheck disable=SC2086  # $opts is a list of options
-		oconv "$name.rad" > "$tmp/scene.oct"
-		rpict -vf "$vf" -x $((w / 4)) -y $((h / 4)) $opts -af "$tmp/scene.amb" "$tmp/scene.oct" > /dev/null
-		rpict -vf "$vf" -x $((w * 2)) -y $((h * 2)) $opts -ps 2 -pt .05 -pj .6 -af "$tmp/scene.amb" "$tmp/scene.oct" \
-			| pfilt -1 -x /2 -y /2 -r .6 > "$tmp/pic.hdr"
+		rpict -vf "$vf" -x $((w / 4)) -y $((h / 4)) $opts -af scene.amb scene.oct > /dev/null
+		# shellcheck disable=SC2086
+		rpict -vf "$vf" -x $((w * 2)) -y $((h * 2)) $opts -ps 2 -pt .05 -pj .6 -af scene.amb scene.oct \
+			| pfilt -1 -x /2 -y /2 -r .6 > pic.hdr
 	) 2> "$tmp/log" || { cat "$tmp/log" >&2; rm -rf "$tmp"; die "$name: render failed"; }
 	mv "$tmp/pic.hdr" "$out"
 	rm -rf "$tmp"

@@ -139,7 +139,7 @@ fn execute(hi: &HiArgs) -> Result<(), Failure> {
             _ => Failure::Input(format!("{input}: {}", chain(&e))),
         })?;
     let args: Vec<String> = std::env::args().collect();
-    header.push(args.join(" "));
+    header.push(args.join(" ").replace(['\n', '\r'], " "));
     let opts = WriteOptions {
         depth: hi.depth,
         header_lines: header,

@@ -148,7 +148,7 @@ impl PictureInfo {
 pub struct HdrPicture {
     /// Shape `(height, width, 3)`, standard layout, row 0 = top, column 0 = left, values raw
     /// as stored. Luminance-only and grey inputs are replicated to three channels; alpha is
-    /// dropped.
+    /// dropped. OpenEXR and PFM values may be negative, infinite or NaN (RGBE ones cannot).
     pub pixels: ndarray::Array3<f32>,
     /// The header.
     pub info: PictureInfo,

@@ -1,8 +1,9 @@
 //! RADIANCE pictures (`.hdr`, `.pic`): information header, resolution line, RGBE/XYZE scanlines.
 //!
-//! The `image` crate has an HDR decoder, but it hides the header (EXPOSURE=, PRIMARIES=, VIEW=,
-//! ... all of which the operator needs, and which an output header should echo) and it accepts
-//! only the standard `-Y N +X M` orientation, so this module parses the format itself.
+//! The `image` crate has an HDR decoder, but it refuses every orientation except the standard
+//! `-Y N +X M` and every `FORMAT=` except RGBE (no XYZE), has no PRIMARIES= or VIEW= fields, and
+//! reads through its generic image interface (`u8`/`f32` buffers, its own limits) rather than
+//! returning the header lines in order for echoing; so this module parses the format itself.
 
 use std::io::{BufRead, Read, Write};
 

@@ -294,7 +294,7 @@ mod tests {
         let mut px: Vec<[u8; 4]> = (0..300u32)
             .map(|i| [low_byte(i as usize), 7, low_byte((i / 50) as usize), 130])
             .collect();
-        px.extend(std::iter::repeat([9, 9, 9, 9]).take(400));
+        px.extend(std::iter::repeat_n([9, 9, 9, 9], 400));
         px.extend([[1, 2, 3, 4], [1, 2, 3, 4], [5, 6, 7, 8]]);
         let flat: Vec<u8> = px.iter().flatten().copied().collect();
         assert_eq!(roundtrip(&px), flat, "new RLE");

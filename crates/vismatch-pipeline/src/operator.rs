@@ -395,16 +395,24 @@ fn choose_mapping(
             decisions,
         )?
     } else {
-        // Both modes stop on the current total (pcond since 2021): the
-        // paper's rule on the original total lets the last pass trim up to
-        // 2.5% of the original from a histogram that has already shrunk,
-        // which left slopes up to 1.9× the ceiling in our property tests.
-        // The paper mode maps with the freshly trimmed histogram; pcond's
-        // curve lags one pass (its `mkcumf` runs at the top of the loop).
+        // The paper stops when a pass trims at most 2.5% of the ORIGINAL
+        // total and maps with the freshly trimmed histogram; pcond (since
+        // 2021) compares with the current total and its curve lags one pass
+        // (its `mkcumf` runs at the top of the loop). Measured on the dimmed
+        // office (tests/scenes, office-dim2): the current-total rule with a
+        // fresh curve trims for 47 passes until nothing is left ("no
+        // compression needed"), while the paper's rule stops after 6 with a
+        // compressed curve, as pcond's lagged curve does after 23. The
+        // price of the paper's rule is that the last pass may leave bins
+        // above the ceiling by up to 2.5% of the original total; the
+        // property tests derive their tolerance from that.
         let aopts = AdjustOptions {
             ceiling,
             tolerance: config.tolerance,
-            stop_rule: StopRule::CurrentTotal,
+            stop_rule: match config.compat {
+                Compat::Paper => StopRule::OriginalTotal,
+                Compat::Pcond => StopRule::CurrentTotal,
+            },
             final_cumulative: match config.compat {
                 Compat::Paper => FinalCumulative::Trimmed,
                 Compat::Pcond => FinalCumulative::BeforeLastPass,

@@ -55,9 +55,16 @@ pub(crate) fn new_rle_literals(px: &[[u8; 4]]) -> Vec<u8> {
     out
 }
 
-/// A RADIANCE binary, or `None` (with a note) when /tmp/rvenv is not installed.
+/// A RADIANCE binary from pyradiance, or `None` (with a note) when none is installed.
+///
+/// Looks in `$VISMATCH_RADIANCE_BIN` (set by `.ci/run`, which installs pyradiance), then in
+/// the repository's `.venv` (made by `tests/scenes/render.sh`).
 pub(crate) fn radiance_tool(name: &str) -> Option<PathBuf> {
-    let path = PathBuf::from("/tmp/rvenv/lib/python3.11/site-packages/pyradiance/bin").join(name);
+    let dir = std::env::var_os("VISMATCH_RADIANCE_BIN").map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../.venv/lib/python3.11/site-packages/pyradiance/bin")
+    });
+    let path = dir.join(name);
     if path.is_file() {
         Some(path)
     } else {

@@ -1,5 +1,5 @@
 //! Cross-checks against RADIANCE's own tools (pvalue, pfilt, ra_xyze, rpict, getinfo).
-//! Each test skips with a note when /tmp/rvenv (pyradiance) is not installed.
+//! Each test skips with a note when pyradiance is not installed (see `common::radiance_tool`).
 
 use std::io::Write;
 use std::path::Path;
