@@ -96,7 +96,15 @@ fn map_and_json_reports() {
     for stage in ["read", "fovea", "histogram", "map", "write", "total"] {
         assert!(r["timings_ms"][stage].as_f64().is_some(), "timing for {stage}");
     }
-    assert!(r["timings_ms"].get("veil").is_none(), "no timing for a stage that did not run");
+    // Effects: the window scene spans over 90:1 (veil) and is photopic.
+    assert_eq!(r["effects"]["veil"]["applied"], true, "glare: {}", r["effects"]["veil"]);
+    assert_eq!(r["effects"]["acuity"]["applied"], false, "bright: no acuity loss");
+    assert_eq!(r["effects"]["color"]["applied"], false, "photopic: colour kept");
+    assert_eq!(r["effects"]["color"]["requested"], "auto", "requested");
+    assert!(r["effects"]["color"]["reason"].as_str().unwrap().contains("photopic"), "reason");
+    assert!(r["timings_ms"]["veil"].as_f64().is_some(), "timing for the veil that ran");
+    assert!(r["timings_ms"].get("acuity").is_none(), "no timing for a stage that did not run");
+    assert!(r["timings_ms"].get("color").is_none(), "no timing for a stage that did not run");
     // fovea: 2 tan(30°)/1° ≈ 66 columns, capped by nothing here.
     assert_eq!(r["fovea"]["width"], 66, "eq 1 foveal width");
 }

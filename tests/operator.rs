@@ -4,7 +4,7 @@
 use crate::util::*;
 use ndarray::Array3;
 use vismatch::io::{HdrPicture, PictureFormat, PictureInfo};
-use vismatch::pipeline::{run, Config, Contrast, Rendered, RunOptions, Target};
+use vismatch::pipeline::{run, Config, Contrast, Effect, Rendered, RunOptions, Target};
 
 fn info(view: Option<&str>) -> PictureInfo {
     let mut i = PictureInfo::new(PictureFormat::RadianceRgbe);
@@ -62,8 +62,16 @@ fn window_scene_keeps_detail_in_room_and_view() {
 
 #[test]
 fn gradient_maps_monotonically() {
+    // The tone mapping alone (the variable-acuity blur may reorder
+    // neighbouring pixels of a ramp where it switches levels).
     for contrast in [Contrast::Human, Contrast::Linear, Contrast::None] {
-        let cfg = Config { contrast, ..Config::default() };
+        let cfg = Config {
+            contrast,
+            veil: Effect::Off,
+            acuity: Effect::Off,
+            color: Effect::Off,
+            ..Config::default()
+        };
         let r = map(gradient(400, 4, 0.01, 1e5), &cfg, Target::Native);
         let mut last = -1.0f32;
         for x in 0..400 {

@@ -5,3 +5,4 @@ mod util;
 
 mod cli;
 mod operator;
+mod pcond_cli;

@@ -4,7 +4,7 @@
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
 use vismatch_io::OutputFormat;
-use vismatch_pipeline::{Compat, Config, Contrast, Projection};
+use vismatch_pipeline::{Compat, Config, Contrast, Effect, Projection};
 
 /// Contrast ceiling names on the command line.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -34,6 +34,27 @@ pub(crate) enum ProjectionArg {
     Equirect,
 }
 
+/// Whether to simulate a human-vision effect.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum EffectArg {
+    /// When the scene calls for it (the reason is reported).
+    Auto,
+    /// Always.
+    On,
+    /// Never.
+    Off,
+}
+
+impl EffectArg {
+    fn effect(self) -> Effect {
+        match self {
+            EffectArg::Auto => Effect::Auto,
+            EffectArg::On => Effect::On,
+            EffectArg::Off => Effect::Off,
+        }
+    }
+}
+
 /// Rule set where the paper and pcond differ.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(crate) enum CompatArg {
@@ -58,6 +79,15 @@ pub(crate) struct LowArgs {
     /// Contrast ceiling of the histogram adjustment.
     #[arg(long, value_enum, default_value = "human")]
     pub(crate) contrast: ContrastArg,
+    /// Veiling glare from bright sources (paper §5.1).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub(crate) veil: EffectArg,
+    /// Loss of acuity in the dark (paper §5.3).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub(crate) acuity: EffectArg,
+    /// Mesopic colour loss (paper §5.2).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub(crate) color: EffectArg,
     /// Use the linear operator alone.
     #[arg(long)]
     pub(crate) linear: bool,
@@ -168,6 +198,9 @@ impl LowArgs {
             view: self.view,
             luminance_scale: self.luminance_scale,
             bins: self.bins,
+            veil: self.veil.effect(),
+            acuity: self.acuity.effect(),
+            color: self.color.effect(),
             ..Config::default()
         };
         config.validate().map_err(|e| e.to_string())?;

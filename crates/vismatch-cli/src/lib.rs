@@ -8,6 +8,7 @@
 //! stderr: `vismatch: error: <file>: <what>`.
 
 mod args;
+mod pcond;
 
 use args::{HiArgs, LowArgs};
 use clap::Parser;
@@ -60,6 +61,11 @@ fn chain(e: &dyn std::error::Error) -> String {
 
 /// Parse the process's arguments, run, and return the exit code.
 pub fn main() -> ExitCode {
+    // `vismatch pcond ...`: pcond's own syntax (see the `pcond` module).
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if argv.get(1).is_some_and(|a| a == "pcond") {
+        return pcond::main(&argv[2..]);
+    }
     let low = match LowArgs::try_parse() {
         Ok(a) => a,
         Err(e) => {

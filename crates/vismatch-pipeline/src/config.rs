@@ -40,6 +40,28 @@ impl Contrast {
     }
 }
 
+/// Whether to simulate one of the human-vision effects (paper §5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Effect {
+    /// When the scene calls for it (decided by the analysis, reported with a reason).
+    #[default]
+    Auto,
+    /// Always.
+    On,
+    /// Never.
+    Off,
+}
+
+/// Fixation points that share the histogram with the foveal samples (pcond `-i frac`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fixations {
+    /// Share of the histogram the fixations make up, 0 < share <= 1.
+    pub share: f64,
+    /// Picture positions (column from the left, row from the top), pixels.
+    pub points: Vec<(usize, usize)>,
+}
+
 /// Everything that decides how a picture is mapped.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
@@ -71,6 +93,21 @@ pub struct Config {
     pub bins: usize,
     /// Convergence tolerance of the trimming iteration (paper and pcond: 2.5%).
     pub tolerance: f64,
+    /// Veiling glare (§5.1, eq 9-12).
+    pub veil: Effect,
+    /// Loss of acuity (§5.3, eq 15).
+    pub acuity: Effect,
+    /// Mesopic colour loss (§5.2, eq 13).
+    pub color: Effect,
+    /// Weight foveal samples toward the view centre (pcond `-w`).
+    pub center_weighted: bool,
+    /// Fixation points sharing the histogram (pcond `-i`).
+    pub fixations: Option<Fixations>,
+    /// A precomputed histogram replacing the picture's (pcond `-I`):
+    /// `(log10 cd/m², count)` pairs in equal steps.
+    pub precomputed_histogram: Option<Vec<(f64, f64)>>,
+    /// Output primaries for floating-point outputs (pcond `-p`); `None`: the picture's.
+    pub output_primaries: Option<vismatch_io::Primaries>,
 }
 
 impl Default for Config {
@@ -88,6 +125,13 @@ impl Default for Config {
             luminance_scale: None,
             bins: 100,
             tolerance: 0.025,
+            veil: Effect::Auto,
+            acuity: Effect::Auto,
+            color: Effect::Auto,
+            center_weighted: false,
+            fixations: None,
+            precomputed_histogram: None,
+            output_primaries: None,
         }
     }
 }
@@ -155,6 +199,11 @@ impl Config {
         }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0) {
             return bad("tolerance", self.tolerance, "0 < tolerance < 1");
+        }
+        if let Some(f) = &self.fixations {
+            if !(f.share.is_finite() && f.share > 0.0 && f.share <= 1.0) {
+                return bad("fixation share", f.share, "0 < share <= 1");
+            }
         }
         Ok(())
     }

@@ -157,6 +157,31 @@ impl FovealImage {
     }
 }
 
+impl FovealImage {
+    /// The cells' colours as a flat list, row-major.
+    pub fn colors(&self) -> Vec<[f32; 3]> {
+        self.rgb
+            .outer_iter()
+            .flat_map(|row| row.outer_iter().map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>())
+            .collect()
+    }
+
+    /// Replace the cells' colours (e.g. with the veiled adaptation, eq 12)
+    /// and recompute their luminances.
+    pub fn set_colors(&mut self, colors: &[[f32; 3]], lum_coef: [f64; 3]) {
+        for (k, c) in colors.iter().enumerate().take(self.width * self.height) {
+            let (y, x) = (k / self.width, k % self.width);
+            for (ch, v) in c.iter().enumerate() {
+                self.rgb[[y, x, ch]] = *v;
+            }
+            let l = lum_coef[0] * f64::from(c[0])
+                + lum_coef[1] * f64::from(c[1])
+                + lum_coef[2] * f64::from(c[2]);
+            self.luminance[k] = if l.is_finite() { l.max(0.0) } else { 0.0 };
+        }
+    }
+}
+
 /// Centre directions and solid angles of a `fw`×`fh` grid over `view`.
 ///
 /// Each cell's solid angle is summed over 2×2 sub-cells, each split into two

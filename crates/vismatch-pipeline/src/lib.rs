@@ -33,13 +33,14 @@
 pub mod census;
 pub mod config;
 pub mod display;
+pub mod effects;
 pub mod fovea;
 mod num;
 mod operator;
 pub mod report;
 pub mod view;
 
-pub use config::{Compat, Config, ConfigError, Contrast};
+pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations};
 pub use operator::{
     luminance_coefficients, map_pixels, output_space, run, Mapping, PipelineError, Rendered,
     RunOptions, Target, WHITE_EFFICACY,

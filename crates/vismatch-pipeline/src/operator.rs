@@ -5,6 +5,7 @@
 use crate::census::{self, Census};
 use crate::config::{Compat, Config, ConfigError, Contrast};
 use crate::display::{self, ColorError, Mat3, IDENTITY};
+use crate::effects::{self, SceneFacts};
 use crate::fovea::{foveal_size, FoveaRule, FovealImage};
 use crate::num::{floor_index, to_f32};
 use crate::report::{
@@ -15,6 +16,9 @@ use crate::view::{default_view, View, ViewError, ViewOptions, ViewSource};
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
 use std::time::Instant;
+use vismatch_acuity::LevelRule;
+use vismatch_color::{Chromaticities, Mesopic, ScotopicModel};
+use vismatch_glare::VeilParams;
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
     HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
@@ -59,6 +63,15 @@ pub enum PipelineError {
     /// The histogram stage refused its input.
     #[error("histogram: {0}")]
     Histogram(#[from] hist::HistogramError),
+    /// The veil stage refused its input.
+    #[error("veil: {0}")]
+    Glare(#[from] vismatch_glare::GlareError),
+    /// The acuity stage refused its input.
+    #[error("acuity: {0}")]
+    Acuity(#[from] vismatch_acuity::AcuityError),
+    /// The colour stage refused its input.
+    #[error("colour: {0}")]
+    Mesopic(#[from] vismatch_color::ColorError),
 }
 
 /// The mapped picture and its report.
@@ -233,6 +246,8 @@ pub fn run(
         ));
     }
     let mut lum = census::luminances(pixels.view(), coef);
+    // Statistics of the picture as read, before any effect changes it.
+    let stats = census::stats(&mut lum.clone());
     timings.census = Some(ms_since(t));
     if view_source == ViewSource::Default40 {
         decisions.push(format!(
@@ -251,37 +266,104 @@ pub fn run(
     let fovea = FovealImage::new(pixels.view(), &view, fsize, coef);
     timings.fovea = Some(ms_since(t));
 
-    // Histogram of adaptation luminances (§4.2).
+    // What the histogram counts, before any effect: pcond's point samples
+    // (drawn from the picture as read), centre weights and fixation cells.
     let t = Instant::now();
     let spec = match config.compat {
         Compat::Paper => HistogramSpec { bins: config.bins, ..HistogramSpec::paper() },
         Compat::Pcond => HistogramSpec { bins: config.bins, ..HistogramSpec::pcond() },
     };
-    let histogram = match config.compat {
-        Compat::Paper => LogHistogram::from_samples(&fovea.luminance, &spec),
-        Compat::Pcond => {
-            // Bounds from foveal and point samples together, points weighted
-            // to the foveal total (pcond's `comphist`).
-            let n = (16 * fovea.luminance.len()).min(lum.len());
-            let points = point_samples(&lum, n);
-            let (lo, hi) = fovea
-                .luminance
-                .iter()
-                .chain(points.iter())
-                .fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| (lo.min(l), hi.max(l)));
-            HistogramBuilder::new(lo, hi, &spec).map(|mut b| {
-                for &l in &fovea.luminance {
-                    b.add(l, 1.0);
-                }
-                b.add_point_samples(&points);
-                b.build()
-            })
-        }
+    let points = match config.compat {
+        Compat::Paper => Vec::new(),
+        Compat::Pcond => point_samples(&lum, (16 * fovea.luminance.len()).min(lum.len())),
     };
-    let histogram = match histogram {
-        Ok(h) if h.total() > 0.0 => Some(h),
-        Ok(_) | Err(hist::HistogramError::NoVisibleSamples { .. }) => None,
-        Err(e) => return Err(e.into()),
+    let inputs = HistogramInputs {
+        weights: sample_weights(fovea.width, fovea.height, config.center_weighted),
+        points,
+        fixation_cells: config
+            .fixations
+            .as_ref()
+            .map(|f| (f.share, fixation_cells(&f.points, w, h, fovea.width, fovea.height))),
+    };
+    let mut fovea = fovea;
+
+    // Which effects to simulate, from the histogram before the veil
+    // (pcond's order: `comphist`, then `check2do`).
+    let prelim = build_histogram(&fovea.luminance, &inputs, &spec)?;
+    let facts = scene_facts(prelim.as_ref(), &view, w, h, config.compat);
+    let plan = effects::plan(config.veil, config.acuity, config.color, &facts);
+    timings.analysis = Some(ms_since(t));
+    for (name, d) in [("veil", &plan.veil), ("acuity", &plan.acuity), ("colour", &plan.color)] {
+        decisions.push(format!("{name}: {}", d.reason));
+    }
+
+    // Veil (eq 9-12): on the foveal adaptation samples and on every pixel.
+    if plan.veil.applied {
+        let t = Instant::now();
+        let params = match config.compat {
+            Compat::Paper => VeilParams::PAPER,
+            Compat::Pcond => VeilParams::PCOND,
+        };
+        let colors = fovea.colors();
+        let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
+        let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
+        fovea.set_colors(&adapted, coef);
+        vismatch_glare::apply_to_picture(&mut pixels, &veil, fovea.width, fovea.height, &params)?;
+        timings.veil = Some(ms_since(t));
+    }
+    // Acuity (eq 15), from the adaptation (veil included), never the pixel.
+    if plan.acuity.applied {
+        let t = Instant::now();
+        let ppd = pixels_per_degree_grid(&view, w, h, fovea.width, fovea.height);
+        let rule = match config.compat {
+            Compat::Paper => LevelRule::Paper,
+            Compat::Pcond => LevelRule::Pcond,
+        };
+        pixels = vismatch_acuity::blur_to_acuity_with(
+            pixels.view(),
+            &fovea.luminance,
+            &ppd,
+            fovea.width,
+            fovea.height,
+            rule,
+        )?;
+        timings.acuity = Some(ms_since(t));
+    }
+    // Mesopic colour loss (eq 13).
+    if plan.color.applied {
+        let t = Instant::now();
+        let (m, to_xyz) = match (config.compat, encoding) {
+            (Compat::Paper, ColorEncoding::Xyz) => (Mesopic::paper(), IDENTITY),
+            (Compat::Pcond, ColorEncoding::Xyz) => {
+                (Mesopic { scotopic: ScotopicModel::XyzPcond, ..Mesopic::pcond() }, IDENTITY)
+            }
+            (compat, _) => {
+                let m = if compat == Compat::Paper { Mesopic::paper() } else { Mesopic::pcond() };
+                (m, vismatch_color::rgb_to_xyz(&chromaticities(src_primaries))?)
+            }
+        };
+        vismatch_color::apply_mesopic(
+            &mut pixels,
+            coef,
+            &to_xyz,
+            Some((&fovea.luminance, fovea.width, fovea.height)),
+            &m,
+        )?;
+        timings.color = Some(ms_since(t));
+    }
+    if plan.veil.applied || plan.acuity.applied || plan.color.applied {
+        lum = census::luminances(pixels.view(), coef);
+    }
+
+    // Histogram of the adaptation luminances (§4.2), veil included.
+    let t = Instant::now();
+    let histogram = if let Some(rows) = &config.precomputed_histogram {
+        decisions.push(format!("histogram: {} precomputed bins given", rows.len()));
+        Some(LogHistogram::from_precomputed(rows, &spec)?)
+    } else if plan.veil.applied {
+        build_histogram(&fovea.luminance, &inputs, &spec)?
+    } else {
+        prelim
     };
     let mut contrast = ContrastReport::new(config.contrast, config.compat, config.bins);
     let (mapping, table) = match &histogram {
@@ -313,11 +395,17 @@ pub fn run(
 
     // The fused per-pixel pass.
     let t = Instant::now();
-    let (matrix, out_primaries, lum_out) = output_space(encoding, src_primaries, target)?;
+    let (matrix, out_primaries, lum_out) = match (target, config.output_primaries) {
+        (Target::Native, Some(dest)) => {
+            let m = display::conversion(encoding, src_primaries, dest)?;
+            let y = dest.luminance_coefficients().ok_or(ColorError::Degenerate(dest))?;
+            (m, dest, y.map(to_f32))
+        }
+        _ => output_space(encoding, src_primaries, target)?,
+    };
     map_pixels(&mut pixels, &lum, &mapping, &display, coef, &matrix, lum_out, target);
     timings.map = Some(ms_since(t));
 
-    let stats = census::stats(&mut lum);
     drop(lum);
     let report = Report {
         input: InputReport {
@@ -338,11 +426,165 @@ pub fn run(
         fovea: FoveaReport { width: fovea.width, height: fovea.height },
         contrast,
         display: DisplayReport { max: display.ld_max(), range: config.display_range },
+        effects: plan,
         mapping: table,
         timings_ms: timings,
         decisions,
     };
     Ok(Rendered { pixels, primaries: out_primaries, view, report })
+}
+
+/// What the histogram counts besides the foveal samples.
+struct HistogramInputs {
+    /// Weight of each foveal sample (1, or pcond's centre weighting).
+    weights: Vec<f64>,
+    /// pcond's full-resolution point samples, cd/m².
+    points: Vec<f64>,
+    /// Fixations: share of the histogram and the foveal cells they cover.
+    fixation_cells: Option<(f64, Vec<usize>)>,
+}
+
+/// Build the histogram of adaptation luminances `la`, or `None` when
+/// nothing is above the floor. Bounds come from every sample (foveal and
+/// point samples, as pcond's `comphist`); point samples weigh as much as the
+/// foveal samples together; fixations make up their share.
+fn build_histogram(
+    la: &[f64],
+    inputs: &HistogramInputs,
+    spec: &HistogramSpec,
+) -> Result<Option<LogHistogram>, PipelineError> {
+    let (lo, hi) = la
+        .iter()
+        .chain(inputs.points.iter())
+        .filter(|l| l.is_finite() && **l >= 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| (lo.min(l), hi.max(l)));
+    let mut b = match HistogramBuilder::new(lo, hi, spec) {
+        Ok(b) => b,
+        Err(hist::HistogramError::NoVisibleSamples { .. }) => return Ok(None),
+        Err(e) => return Err(e.into()),
+    };
+    let only_fixations =
+        matches!(&inputs.fixation_cells, Some((s, c)) if *s >= 1.0 && !c.is_empty());
+    if !only_fixations {
+        for (&l, &wt) in la.iter().zip(&inputs.weights) {
+            if wt > 0.0 {
+                b.add(l, wt);
+            }
+        }
+        b.add_point_samples(&inputs.points);
+    }
+    if let Some((share, cells)) = &inputs.fixation_cells {
+        let fix: Vec<f64> = cells.iter().filter_map(|&i| la.get(i).copied()).collect();
+        if !fix.is_empty() {
+            b.add_fixation_samples(&fix, share.min(1.0))?;
+        }
+    }
+    let h = b.build();
+    Ok((h.total() > 0.0).then_some(h))
+}
+
+/// pcond's centre weighting (`-w`, `centprob`): a paraboloid over the
+/// foveal grid, 1 at the centre and 0 at 90 samples (≈ 90°) from it.
+fn sample_weights(fw: usize, fh: usize, center_weighted: bool) -> Vec<f64> {
+    (0..fw * fh)
+        .map(|k| {
+            if !center_weighted {
+                return 1.0;
+            }
+            let xr = ((k % fw) as f64 - 0.5 * (fw as f64 - 1.0)) / 90.0;
+            let yr = ((k / fw) as f64 - 0.5 * (fh as f64 - 1.0)) / 90.0;
+            (1.0 - xr * xr - yr * yr).max(0.0)
+        })
+        .collect()
+}
+
+/// The foveal cells a list of fixation points covers: each point's own cell
+/// and its eight neighbours (pcond's `getfixations`), each cell once, in a
+/// fixed order.
+fn fixation_cells(
+    points: &[(usize, usize)],
+    w: usize,
+    h: usize,
+    fw: usize,
+    fh: usize,
+) -> Vec<usize> {
+    let mut cells = std::collections::BTreeSet::new();
+    for &(col, row) in points {
+        if col >= w || row >= h {
+            continue;
+        }
+        let fx = floor_index((col as f64 + 0.5) * fw as f64 / w as f64).min(fw - 1);
+        let fy = floor_index((row as f64 + 0.5) * fh as f64 / h as f64).min(fh - 1);
+        for y in fy.saturating_sub(1)..=(fy + 1).min(fh - 1) {
+            for x in fx.saturating_sub(1)..=(fx + 1).min(fw - 1) {
+                cells.insert(y * fw + x);
+            }
+        }
+    }
+    cells.into_iter().collect()
+}
+
+/// pixels per degree at each foveal cell, from the angle between the
+/// directions of neighbouring pixels there (mean of both axes); cells outside
+/// the projection take the mean of the others.
+fn pixels_per_degree_grid(view: &View, w: usize, h: usize, fw: usize, fh: usize) -> Vec<f64> {
+    let (dx, dy) = (0.5 / w.max(1) as f64, 0.5 / h.max(1) as f64);
+    let angle = |a: Option<glam::DVec3>, b: Option<glam::DVec3>| -> Option<f64> {
+        Some(a?.dot(b?).clamp(-1.0, 1.0).acos().to_degrees())
+    };
+    let ppd: Vec<Option<f64>> = (0..fw * fh)
+        .into_par_iter()
+        .map(|k| {
+            let x = ((k % fw) as f64 + 0.5) / fw as f64;
+            let y = 1.0 - ((k / fw) as f64 + 0.5) / fh as f64;
+            let ah = angle(view.direction(x - dx, y), view.direction(x + dx, y))?;
+            let av = angle(view.direction(x, y - dy), view.direction(x, y + dy))?;
+            let mean = 0.5 * (ah + av);
+            (mean > 0.0).then(|| 1.0 / mean)
+        })
+        .collect();
+    let known: Vec<f64> = ppd.iter().flatten().copied().collect();
+    let fallback = if known.is_empty() {
+        w.max(h) as f64 / view.horiz.max(1e-9)
+    } else {
+        known.iter().sum::<f64>() / known.len() as f64
+    };
+    ppd.into_iter().map(|p| p.unwrap_or(fallback)).collect()
+}
+
+/// The figures pcond's `check2do` looks at.
+fn scene_facts(
+    hist: Option<&LogHistogram>,
+    view: &View,
+    w: usize,
+    h: usize,
+    compat: Compat,
+) -> SceneFacts {
+    let (ln_range, p05) = match hist {
+        Some(hg) => (
+            hg.bw_max() - hg.bw_min(),
+            effects::histogram_percentile(hg.counts(), hg.bw_min(), hg.bw_max(), 0.05),
+        ),
+        None => (0.0, 0.0),
+    };
+    // pcond: (xres/sqrt(hn2) + yres/sqrt(vn2)) / (2·180/π), pixels per degree.
+    let ppd = (w as f64 / view.plane_width() + h as f64 / view.plane_height())
+        / (2.0 * 180.0 / std::f64::consts::PI);
+    SceneFacts {
+        ln_range,
+        p05,
+        acuity_at_p05: vismatch_acuity::acuity(p05).get(),
+        pixels_per_degree: ppd,
+        top_mesopic: match compat {
+            Compat::Paper => vismatch_color::TOP_MESOPIC,
+            Compat::Pcond => vismatch_color::PCOND_TOP_MESOPIC,
+        },
+    }
+}
+
+/// The colour crate's chromaticities for the io crate's primaries.
+fn chromaticities(p: Primaries) -> Chromaticities {
+    Chromaticities { red: p.red, green: p.green, blue: p.blue, white: p.white }
 }
 
 /// The histogram adjustment, or the linear operator where it is asked for or

@@ -18,6 +18,8 @@ pub struct Report {
     pub contrast: ContrastReport,
     /// The display.
     pub display: DisplayReport,
+    /// Each human-vision effect: requested, applied, and why.
+    pub effects: crate::effects::EffectsPlan,
     /// `[world cd/m², display cd/m²]` at each histogram bin centre.
     pub mapping: Vec<[f64; 2]>,
     /// Milliseconds per stage; stages that did not run are absent.
@@ -125,6 +127,8 @@ pub struct Timings {
     pub census: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fovea: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub analysis: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub veil: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]

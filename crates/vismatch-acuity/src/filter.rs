@@ -1,0 +1,235 @@
+//! The variable-acuity filter (paper §5.3): blur each pixel to the detail the eye resolves at
+//! the adaptation luminance around it.
+
+use crate::acuity::acuity;
+use crate::error::AcuityError;
+use crate::num::floor_index;
+use crate::pyramid::Pyramid;
+use ndarray::{Array3, ArrayView3, Axis};
+use rayon::prelude::*;
+
+/// How the blur level is chosen from the acuity R (cycles/degree) and the picture's resolution
+/// ppd (pixels/degree).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum LevelRule {
+    /// The paper's Nyquist criterion: the eye resolves a half-cycle of 1/(2R) degree, so a
+    /// pixel needs the blur of a box ppd/(2R) pixels wide. Sizes ≤ 1 leave the pixel unchanged;
+    /// otherwise the pyramid level is log2(ppd/(2R)), blended linearly in level. La and ppd are
+    /// each interpolated bilinearly from the foveal grid, then R = R(La) per pixel.
+    #[default]
+    Paper,
+    /// `pcond`'s `initacuity`/`acusample` (pcond4.c): the sample size is
+    /// sr = (π/180)/√(Ω/2)/R = √2·ppd/R pixels (Ω the pixel's solid angle; `pcond` takes half
+    /// the cross product of the ray-direction differentials), i.e. 2√2 ≈ 2.83 times the
+    /// paper's size. sr is computed at each foveal sample and interpolated bilinearly (not La);
+    /// sr ≤ 1 leaves the pixel unchanged; otherwise the two levels with 2^j ≤ sr < 2^(j+1) are
+    /// blended linearly in size, weight (sr − 2^j)/2^j on level j+1. (`pcond` also lets a
+    /// negative acuity through, which disables the blur below La ≈ 6.5·10⁻¹⁰ cd/m²; here the
+    /// floor of [`crate::acuity`] applies in both rules.)
+    Pcond,
+}
+
+impl LevelRule {
+    /// The blur size in pixels for resolution `ppd` and acuity `r` (cycles/degree).
+    fn size(self, ppd: f64, r: f64) -> f64 {
+        match self {
+            LevelRule::Paper => ppd / (2.0 * r),
+            LevelRule::Pcond => std::f64::consts::SQRT_2 * ppd / r,
+        }
+    }
+
+    /// The fractional pyramid level for a blur size (> 1) in pixels.
+    fn level(self, size: f64) -> f64 {
+        match self {
+            LevelRule::Paper => size.log2(),
+            LevelRule::Pcond => {
+                let j = floor_index(size.log2());
+                let base = 2f64.powi(i32::try_from(j).unwrap_or(i32::MAX));
+                j as f64 + (size / base - 1.0).clamp(0.0, 1.0)
+            }
+        }
+    }
+}
+
+/// Bilinear interpolation on the foveal grid, row 0 at the top, sample centres at
+/// ((i+½)/fw, (j+½)/fh) of the picture; clamped at the edges (never extrapolated, unlike
+/// `pcond`'s `acuscan`, which extrapolates the outer half-cell linearly).
+#[derive(Clone, Copy, Debug)]
+struct GridPos {
+    i0: usize,
+    i1: usize,
+    t: f64,
+}
+
+fn grid_pos(p: usize, n_pix: usize, n_grid: usize) -> GridPos {
+    let g = ((p as f64 + 0.5) / n_pix as f64 * n_grid as f64 - 0.5).clamp(0.0, (n_grid - 1) as f64);
+    let i0 = floor_index(g).min(n_grid - 1);
+    GridPos { i0, i1: (i0 + 1).min(n_grid - 1), t: g - i0 as f64 }
+}
+
+fn lerp2(v: &[f64], fw: usize, gx: GridPos, gy: GridPos) -> f64 {
+    let top = (1.0 - gx.t) * v[gy.i0 * fw + gx.i0] + gx.t * v[gy.i0 * fw + gx.i1];
+    let bot = (1.0 - gx.t) * v[gy.i1 * fw + gx.i0] + gx.t * v[gy.i1 * fw + gx.i1];
+    (1.0 - gy.t) * top + gy.t * bot
+}
+
+fn validate(
+    pixels: &ArrayView3<f32>,
+    la: &[f64],
+    ppd: &[f64],
+    fw: usize,
+    fh: usize,
+) -> Result<(), AcuityError> {
+    let (height, width, channels) = pixels.dim();
+    if height == 0 || width == 0 || channels != 3 {
+        return Err(AcuityError::InvalidShape { height, width, channels });
+    }
+    if fw == 0 || fh == 0 {
+        return Err(AcuityError::InvalidGrid { fw, fh });
+    }
+    let expected = fw.checked_mul(fh).ok_or(AcuityError::InvalidGrid { fw, fh })?;
+    for (what, len) in [("adaptation luminance", la.len()), ("pixels per degree", ppd.len())] {
+        if len != expected {
+            return Err(AcuityError::GridLength { what, len, expected });
+        }
+    }
+    if let Some((index, &value)) =
+        ppd.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v > 0.0))
+    {
+        return Err(AcuityError::InvalidPixelsPerDegree { index, value });
+    }
+    Ok(())
+}
+
+/// The variable-acuity filter of §5.3 with the paper's level rule; see
+/// [`blur_to_acuity_with`].
+///
+/// # Errors
+/// As [`blur_to_acuity_with`].
+pub fn blur_to_acuity(
+    pixels: ArrayView3<f32>,
+    la: &[f64],
+    pixels_per_degree: &[f64],
+    fw: usize,
+    fh: usize,
+) -> Result<Array3<f32>, AcuityError> {
+    blur_to_acuity_with(pixels, la, pixels_per_degree, fw, fh, LevelRule::Paper)
+}
+
+/// The variable-acuity filter (paper §5.3, eq 15): each pixel of `pixels` (rows, columns, 3)
+/// gets the blur for the acuity of its adaptation luminance, La (cd/m², row-major `fw`×`fh`
+/// foveal grid, row 0 at the top) interpolated bilinearly from the four nearest foveal samples —
+/// never from the pixel itself, since the eye adapts to its 1° surround. `pixels_per_degree` is
+/// a grid of the same size (the pipeline computes it from the view), interpolated the same way.
+///
+/// A pixel where the picture cannot show finer detail than the eye resolves (2R ≥ ppd under the
+/// paper's rule) is copied unchanged; otherwise it is a trilinear [`Pyramid::sample`] at the
+/// level `rule` gives. Non-finite La counts as no light (the acuity floor). Rows run in
+/// parallel, each computed by one thread, so the output does not depend on the thread count;
+/// for finite non-negative input the output is finite and non-negative.
+///
+/// # Errors
+/// [`AcuityError::InvalidShape`] for an empty or non-RGB picture, [`AcuityError::InvalidGrid`]
+/// for a zero-sized grid, [`AcuityError::GridLength`] when a slice is not fw·fh long, and
+/// [`AcuityError::InvalidPixelsPerDegree`] for a ppd that is not finite and positive.
+pub fn blur_to_acuity_with(
+    pixels: ArrayView3<f32>,
+    la: &[f64],
+    pixels_per_degree: &[f64],
+    fw: usize,
+    fh: usize,
+    rule: LevelRule,
+) -> Result<Array3<f32>, AcuityError> {
+    validate(&pixels, la, pixels_per_degree, fw, fh)?;
+    let (h, w, _) = pixels.dim();
+    let r: Vec<f64> = la.iter().map(|&l| acuity(l).get()).collect();
+    // pcond's rule interpolates the sample rate itself.
+    let rate: Vec<f64> = match rule {
+        LevelRule::Paper => Vec::new(),
+        LevelRule::Pcond => {
+            r.iter().zip(pixels_per_degree).map(|(&r, &p)| rule.size(p, r)).collect()
+        }
+    };
+    // Per foveal cell (the square between four samples): can any pixel in it need a blur? R is
+    // monotonic in La and bilinear weights are convex, so the pixel's R is at least the corners'
+    // least and its ppd at most their greatest (and likewise for pcond's interpolated rate).
+    let cell = |i: usize, j: usize| -> bool {
+        let (i1, j1) = ((i + 1).min(fw - 1), (j + 1).min(fh - 1));
+        let idx = [j * fw + i, j * fw + i1, j1 * fw + i, j1 * fw + i1];
+        match rule {
+            LevelRule::Paper => {
+                let rmin = idx.iter().map(|&k| r[k]).fold(f64::INFINITY, f64::min);
+                let pmax = idx.iter().map(|&k| pixels_per_degree[k]).fold(0.0, f64::max);
+                rule.size(pmax, rmin) > 1.0
+            }
+            LevelRule::Pcond => idx.iter().any(|&k| rate[k] > 1.0),
+        }
+    };
+    let needs: Vec<bool> =
+        (0..fh).flat_map(|j| (0..fw).map(move |i| (i, j))).map(|(i, j)| cell(i, j)).collect();
+    if !needs.contains(&true) {
+        return Ok(pixels.to_owned());
+    }
+    let pyr = Pyramid::new(pixels)?;
+    let columns: Vec<GridPos> = (0..w).map(|x| grid_pos(x, w, fw)).collect();
+    let mut out = Array3::<f32>::zeros((h, w, 3));
+    out.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, mut row)| {
+        let gy = grid_pos(y, h, fh);
+        let src = pixels.index_axis(Axis(0), y);
+        for (x, &gx) in columns.iter().enumerate() {
+            let level = if needs[gy.i0 * fw + gx.i0] {
+                let size = match rule {
+                    LevelRule::Paper => {
+                        let l = lerp2(la, fw, gx, gy);
+                        let ppd = lerp2(pixels_per_degree, fw, gx, gy);
+                        rule.size(ppd, acuity(l).get())
+                    }
+                    LevelRule::Pcond => lerp2(&rate, fw, gx, gy),
+                };
+                (size > 1.0).then(|| rule.level(size))
+            } else {
+                None
+            };
+            match level {
+                Some(level) => {
+                    let v = pyr.sample(x as f64, y as f64, level);
+                    for c in 0..3 {
+                        row[[x, c]] = v[c];
+                    }
+                }
+                None => {
+                    for c in 0..3 {
+                        row[[x, c]] = src[[x, c]];
+                    }
+                }
+            }
+        }
+    });
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LevelRule;
+
+    #[test]
+    fn paper_level_is_log2_of_the_nyquist_box() {
+        // R = 10 cycles/degree at 60 pixels/degree: a half-cycle is 3 pixels, level log2 3.
+        let size = LevelRule::Paper.size(60.0, 10.0);
+        assert!((size - 3.0).abs() < 1e-12, "size {size}");
+        assert!((LevelRule::Paper.level(size) - 3f64.log2()).abs() < 1e-12, "paper level");
+    }
+
+    #[test]
+    fn pcond_level_is_linear_in_size_between_powers_of_two() {
+        // pcond4.c acusample: with 2^j <= sr < 2^(j+1), weight (sr - 2^j)/2^j on level j+1.
+        let size = LevelRule::Pcond.size(60.0, 10.0);
+        assert!((size - 6.0 * std::f64::consts::SQRT_2).abs() < 1e-12, "size {size}");
+        for (sr, want) in [(1.5, 0.5), (2.0, 1.0), (3.0, 1.5), (4.0, 2.0), (6.0, 2.5), (7.9, 2.975)]
+        {
+            let got = LevelRule::Pcond.level(sr);
+            assert!((got - want).abs() < 1e-12, "pcond level({sr}) = {got}, want {want}");
+        }
+    }
+}

@@ -1,0 +1,241 @@
+//! The mesopic ramp (§5.2, DESIGN §1.6): colour fades to scotopic grey as light falls from the
+//! top to the bottom of the mesopic range.
+
+use ndarray::parallel::prelude::*;
+use ndarray::{Array3, ArrayViewMut2, Axis};
+
+use crate::matrix::Mat3;
+use crate::scotopic::{
+    ScotopicModel, BOTTOM_MESOPIC, PCOND_BOTTOM_MESOPIC, PCOND_TOP_MESOPIC, TOP_MESOPIC,
+};
+use crate::ColorError;
+
+/// Fraction of a pixel's colour kept at luminance `l` (cd/m²): 0 at or below `bottom`, 1 at or
+/// above `top`, linear in luminance in between (§5.2: "interpolate the two colours linearly in
+/// luminance"). NaN gives 0. Never divides by zero: with `top <= bottom` it is a step at `top`.
+#[must_use]
+pub fn color_fraction(l: f64, bottom: f64, top: f64) -> f64 {
+    if l.is_nan() || l <= bottom {
+        0.0
+    } else if l >= top {
+        1.0
+    } else {
+        ((l - bottom) / (top - bottom)).clamp(0.0, 1.0)
+    }
+}
+
+/// Which luminance the ramp of [`color_fraction`] is evaluated at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RampOn {
+    /// The paper (§5.2): the foveal adaptation luminance La, interpolated bilinearly at the
+    /// pixel. Colour vision is a state of the eye, so a dark object seen in a bright surround
+    /// keeps its colour.
+    #[default]
+    Adaptation,
+    /// `pcond` (`scotscan`, pcond3.c): the pixel's own luminance, so every dark pixel turns
+    /// grey whatever surrounds it.
+    Pixel,
+}
+
+/// Options for [`apply_mesopic`]. `Default` is the paper: [`BOTTOM_MESOPIC`]–[`TOP_MESOPIC`],
+/// ramped on the adaptation luminance, scotopic luminance by eq 13.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mesopic {
+    /// Luminance (cd/m²) at and below which no colour is kept.
+    pub bottom: f64,
+    /// Luminance (cd/m²) at and above which all colour is kept.
+    pub top: f64,
+    /// Which luminance the ramp is evaluated at.
+    pub ramp_on: RampOn,
+    /// How the grey's (scotopic) luminance is computed.
+    pub scotopic: ScotopicModel,
+}
+
+impl Default for Mesopic {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl Mesopic {
+    /// The paper's rule (§5.2, eq 13).
+    #[must_use]
+    pub fn paper() -> Self {
+        Self {
+            bottom: BOTTOM_MESOPIC,
+            top: TOP_MESOPIC,
+            ramp_on: RampOn::Adaptation,
+            scotopic: ScotopicModel::Xyz,
+        }
+    }
+
+    /// `pcond -c` on an RGB picture (`scotscan`): its constants, the pixel's own luminance and
+    /// its RGB weights. For an XYZE picture use [`ScotopicModel::XyzPcond`] instead.
+    #[must_use]
+    pub fn pcond() -> Self {
+        Self {
+            bottom: PCOND_BOTTOM_MESOPIC,
+            top: PCOND_TOP_MESOPIC,
+            ramp_on: RampOn::Pixel,
+            scotopic: ScotopicModel::PcondRgb,
+        }
+    }
+
+    /// Checks `0 <= bottom < top < inf`.
+    pub fn validate(&self) -> Result<(), ColorError> {
+        let (bottom, top) = (self.bottom, self.top);
+        if bottom >= 0.0 && top.is_finite() && bottom < top {
+            Ok(())
+        } else {
+            Err(ColorError::InvalidRamp { bottom, top })
+        }
+    }
+}
+
+/// The foveal adaptation grid, checked, with its bilinear interpolation.
+#[derive(Clone, Copy)]
+struct Grid<'a> {
+    la: &'a [f64],
+    w: usize,
+    h: usize,
+}
+
+impl Grid<'_> {
+    /// Interpolation position along one axis: pixel `p` of `n` on a grid of `g` samples whose
+    /// centres sit at (i + 0.5)/g; clamped to the outer centres. Returns (i0, i1, weight of i1).
+    fn axis(p: usize, n: usize, g: usize) -> (usize, usize, f64) {
+        let pos = ((idx(p) + 0.5) / idx(n) * idx(g) - 0.5).clamp(0.0, idx(g - 1));
+        let i0 = floor_index(pos).min(g - 1);
+        let i1 = (i0 + 1).min(g - 1);
+        (i0, i1, (pos - idx(i0)).clamp(0.0, 1.0))
+    }
+
+    fn at(&self, (y0, y1, fy): (usize, usize, f64), (x0, x1, fx): (usize, usize, f64)) -> f64 {
+        let v = |x: usize, y: usize| self.la[y * self.w + x];
+        let top = v(x0, y0) + fx * (v(x1, y0) - v(x0, y0));
+        let bot = v(x0, y1) + fx * (v(x1, y1) - v(x0, y1));
+        top + fy * (bot - top)
+    }
+}
+
+/// Mesopic colour loss in place (§5.2, eq 13, DESIGN §1.6), rows in parallel.
+///
+/// Each pixel becomes t·rgb + (1 − t)·(g, g, g), where g is its scotopic luminance
+/// ([`ScotopicModel::scotopic`]) divided by [`ScotopicModel::white_norm`], so a grey has the
+/// scotopic luminance of the pixel while white keeps its value; t = [`color_fraction`] of the
+/// pixel's luminance Σ `lum_coef`·rgb ([`RampOn::Pixel`]) or of the adaptation luminance
+/// interpolated bilinearly from `la` ([`RampOn::Adaptation`]).
+///
+/// - `pixels`: (height, width, 3) raw R, G, B.
+/// - `lum_coef`: cd/m² per raw unit of R, G, B (luminance weights × scale / exposure).
+/// - `rgb_to_xyz`: the picture's matrix (used by the eq 13 models).
+/// - `la`: (values, fw, fh), row-major from the top row, sample (i, j) centred at
+///   ((i + 0.5)/fw, (j + 0.5)/fh) of the picture; needed for [`RampOn::Adaptation`], ignored
+///   for [`RampOn::Pixel`].
+///
+/// Pixels with t ≥ 1 are left untouched, bit for bit. A pixel that is processed comes out
+/// finite: non-finite channels count as 0.
+pub fn apply_mesopic(
+    pixels: &mut Array3<f32>,
+    lum_coef: [f64; 3],
+    rgb_to_xyz: &Mat3,
+    la: Option<(&[f64], usize, usize)>,
+    m: &Mesopic,
+) -> Result<(), ColorError> {
+    m.validate()?;
+    let channels = pixels.len_of(Axis(2));
+    if channels != 3 {
+        return Err(ColorError::InvalidChannels { channels });
+    }
+    if !lum_coef.iter().all(|c| c.is_finite()) {
+        return Err(ColorError::InvalidLuminanceCoefficients { coef: lum_coef });
+    }
+    if !rgb_to_xyz.iter().flatten().all(|v| v.is_finite()) {
+        return Err(ColorError::InvalidMatrix { matrix: *rgb_to_xyz });
+    }
+    let norm = m.scotopic.white_norm(rgb_to_xyz);
+    if !(norm > 0.0 && norm.is_finite()) {
+        return Err(ColorError::DegenerateWhite { scotopic: norm });
+    }
+    let grid = match m.ramp_on {
+        RampOn::Pixel => None,
+        RampOn::Adaptation => Some(check_grid(la.ok_or(ColorError::MissingAdaptation)?)?),
+    };
+    let (h, w) = (pixels.len_of(Axis(0)), pixels.len_of(Axis(1)));
+    if h == 0 || w == 0 {
+        return Ok(());
+    }
+    let pass = Pass { lum_coef, rgb_to_xyz, norm, m, grid, w, h };
+    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, row)| pass.row(y, row));
+    Ok(())
+}
+
+fn check_grid((la, w, h): (&[f64], usize, usize)) -> Result<Grid<'_>, ColorError> {
+    if w == 0 || h == 0 || w.checked_mul(h) != Some(la.len()) {
+        return Err(ColorError::InvalidAdaptationGrid { len: la.len(), width: w, height: h });
+    }
+    if let Some((index, &value)) =
+        la.iter().enumerate().find(|(_, v)| !(**v >= 0.0 && v.is_finite()))
+    {
+        return Err(ColorError::InvalidAdaptation { index, value });
+    }
+    Ok(Grid { la, w, h })
+}
+
+/// Everything one row needs, shared by all rows.
+struct Pass<'a> {
+    lum_coef: [f64; 3],
+    rgb_to_xyz: &'a Mat3,
+    norm: f64,
+    m: &'a Mesopic,
+    grid: Option<Grid<'a>>,
+    w: usize,
+    h: usize,
+}
+
+impl Pass<'_> {
+    fn row(&self, y: usize, mut row: ArrayViewMut2<'_, f32>) {
+        let ya = self.grid.map(|g| Grid::axis(y, self.h, g.h));
+        for (x, mut px) in row.axis_iter_mut(Axis(0)).enumerate() {
+            let raw = [px[0], px[1], px[2]];
+            let l = match (self.grid, ya) {
+                (Some(g), Some(ya)) => g.at(ya, Grid::axis(x, self.w, g.w)),
+                _ => {
+                    let c = self.lum_coef;
+                    c[0] * f64::from(raw[0]) + c[1] * f64::from(raw[1]) + c[2] * f64::from(raw[2])
+                }
+            };
+            let t = color_fraction(l, self.m.bottom, self.m.top);
+            if t >= 1.0 {
+                continue;
+            }
+            let rgb = raw.map(|v| if v.is_finite() { f64::from(v) } else { 0.0 });
+            let grey = self.m.scotopic.scotopic(rgb, self.rgb_to_xyz) / self.norm;
+            for (out, c) in px.iter_mut().zip(rgb) {
+                *out = if t <= 0.0 { to_f32(grey) } else { to_f32(t * c + (1.0 - t) * grey) };
+            }
+        }
+    }
+}
+
+/// f64 → f32, saturating at ±f32::MAX so a finite value stays finite.
+#[allow(clippy::cast_possible_truncation, reason = "intended narrowing of a clamped value")]
+fn to_f32(v: f64) -> f32 {
+    v.clamp(-f64::from(f32::MAX), f64::from(f32::MAX)) as f32
+}
+
+/// usize → f64 for pixel and grid indices (exact below 2⁵³).
+#[allow(clippy::cast_precision_loss, reason = "image indices are far below 2^53")]
+fn idx(i: usize) -> f64 {
+    i as f64
+}
+
+/// floor of a non-negative, in-range position as an index.
+#[allow(
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss,
+    reason = "the position is clamped to [0, grid size - 1]"
+)]
+fn floor_index(pos: f64) -> usize {
+    pos.floor() as usize
+}

@@ -1,0 +1,114 @@
+//! Adding the veil to the full-resolution picture (eq 11).
+
+use ndarray::{Array3, ArrayViewMut2, Axis};
+use rayon::prelude::*;
+
+use crate::sum::to_f32;
+use crate::{GlareError, VeilParams};
+
+/// Where a picture coordinate falls between foveal sample centres: the two neighbours and the
+/// weight of the second.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tap {
+    lo: usize,
+    hi: usize,
+    t: f64,
+}
+
+impl Tap {
+    /// Pixel `k` of `len` against `samples` centres at (s + 0.5)/samples of the picture, clamped
+    /// to the outermost centres.
+    fn new(k: usize, len: usize, samples: usize) -> Self {
+        let pos = (k as f64 + 0.5) / len as f64 * samples as f64 - 0.5;
+        let last = samples - 1;
+        let pos = pos.clamp(0.0, last as f64);
+        let lo = floor_index(pos).min(last);
+        let hi = (lo + 1).min(last);
+        Self { lo, hi, t: pos - lo as f64 }
+    }
+}
+
+/// The integer part of a non-negative, in-range position.
+#[allow(clippy::cast_possible_truncation, reason = "pos is clamped to [0, samples - 1]")]
+#[allow(clippy::cast_sign_loss, reason = "pos is clamped to [0, samples - 1]")]
+fn floor_index(pos: f64) -> usize {
+    pos.floor() as usize
+}
+
+/// Adds the veil to every pixel in place (eq 11): pixel = direct_fraction · pixel + Lv(k), Lv(k)
+/// the bilinear interpolation of the four nearest foveal veil samples, so the veil stays smooth
+/// at full resolution while only the foveal grid pays for the O(n²) sum.
+///
+/// `veil` is the `fw` × `fh` foveal grid in row-major order, row 0 at the top, sample (i, j)
+/// centred at ((i + 0.5)/fw, (j + 0.5)/fh) of the picture; beyond the outermost centres the
+/// edge values hold (`pcond`'s `addveil` extrapolates there instead). `pixels` has shape
+/// (rows, cols, 3). Rows run in parallel; the result does not depend on the thread count.
+/// Non-finite pixels stay non-finite; no new ones are made from finite input.
+///
+/// # Errors
+/// [`GlareError::InvalidFraction`] for bad `params`, [`GlareError::GridMismatch`] when
+/// `fw`·`fh` ≠ `veil.len()` or either is 0, [`GlareError::ChannelCount`] unless the last axis
+/// has 3 entries.
+pub fn apply_to_picture(
+    pixels: &mut Array3<f32>,
+    veil: &[[f32; 3]],
+    fw: usize,
+    fh: usize,
+    params: &VeilParams,
+) -> Result<(), GlareError> {
+    params.validate()?;
+    if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(veil.len()) {
+        return Err(GlareError::GridMismatch { fw, fh, samples: veil.len() });
+    }
+    let (rows, cols, channels) = pixels.dim();
+    if channels != 3 {
+        return Err(GlareError::ChannelCount { channels });
+    }
+    let columns: Vec<Tap> = (0..cols).map(|x| Tap::new(x, cols, fw)).collect();
+    let direct = params.direct_fraction;
+    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, row)| {
+        add_row(row, Tap::new(y, rows, fh), &columns, veil, fw, direct);
+    });
+    Ok(())
+}
+
+/// One picture row of [`apply_to_picture`].
+fn add_row(
+    mut row: ArrayViewMut2<'_, f32>,
+    ty: Tap,
+    columns: &[Tap],
+    veil: &[[f32; 3]],
+    fw: usize,
+    direct: f64,
+) {
+    let (top, bottom) = (&veil[ty.lo * fw..][..fw], &veil[ty.hi * fw..][..fw]);
+    for (mut px, tx) in row.axis_iter_mut(Axis(0)).zip(columns) {
+        for c in 0..3 {
+            let at = |line: &[[f32; 3]]| {
+                (1.0 - tx.t) * f64::from(line[tx.lo][c]) + tx.t * f64::from(line[tx.hi][c])
+            };
+            let lv = (1.0 - ty.t) * at(top) + ty.t * at(bottom);
+            px[c] = to_f32(direct * f64::from(px[c]) + lv);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn taps_hit_centres_and_clamp() {
+        // 8 pixels over 2 samples: centres at pixel positions 1.5 and 5.5.
+        let taps: Vec<Tap> = (0..8).map(|k| Tap::new(k, 8, 2)).collect();
+        assert_eq!(taps[0], Tap { lo: 0, hi: 1, t: 0.0 }, "clamped left of the first centre");
+        assert_eq!(taps[1], Tap { lo: 0, hi: 1, t: 0.0 }, "left of the first centre");
+        assert_eq!(taps[2], Tap { lo: 0, hi: 1, t: 0.125 }, "just past the first centre");
+        assert_eq!(taps[7], Tap { lo: 1, hi: 1, t: 0.0 }, "clamped at the last centre");
+        // 3 pixels over 3 samples: each pixel is a centre.
+        for k in 0..3 {
+            let tap = Tap::new(k, 3, 3);
+            assert_eq!((tap.lo, tap.t), (k, 0.0), "pixel {k} is sample {k}'s centre");
+        }
+    }
+}
