@@ -4,5 +4,6 @@
 mod util;
 
 mod cli;
+mod human;
 mod operator;
 mod pcond_cli;

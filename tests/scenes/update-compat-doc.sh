@@ -18,14 +18,19 @@ table=$(python3 "$here/compare_mapping.py" \
 	--pair "-s::--contrast human" \
 	--pair "-s::--contrast human --compat pcond" \
 	"${pics[@]}")
+human=$(python3 "$here/compare_mapping.py" --b vismatch-pcond \
+	--pair="-h::-h" --pair="-v::-v" --pair="-a::-a" --pair="-c::-c" "${pics[@]}")
+pictures=$(python3 "$here/compare_pictures.py" --pair=-h --pair=-v --pair=-a --pair=-c "${pics[@]}")
 doc="$repo/docs/pcond-compat.md"
-python3 - "$doc" "$table" <<'PY'
+python3 - "$doc" "$table" "$human" "$pictures" <<'PY'
 import sys
-path, table = sys.argv[1], sys.argv[2]
+path = sys.argv[1]
 text = open(path).read()
-a, b = "<!-- TABLE START -->", "<!-- TABLE END -->"
-head, rest = text.split(a, 1)
-_, tail = rest.split(b, 1)
-open(path, "w").write(head + a + "\n" + table.strip() + "\n" + b + tail)
+for key, table in zip(["TABLE", "HUMAN TABLE", "PICTURE TABLE"], sys.argv[2:]):
+    a, b = f"<!-- {key} START -->", f"<!-- {key} END -->"
+    head, rest = text.split(a, 1)
+    _, tail = rest.split(b, 1)
+    text = head + a + "\n" + table.strip() + "\n" + b + tail
+open(path, "w").write(text)
 PY
 echo "updated $doc" >&2

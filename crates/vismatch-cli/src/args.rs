@@ -82,6 +82,9 @@ pub(crate) struct LowArgs {
     /// Veiling glare from bright sources (paper §5.1).
     #[arg(long, value_enum, default_value = "auto")]
     pub(crate) veil: EffectArg,
+    /// Exact veil weights cos θ/θ² instead of the paper's eq 10 (slower).
+    #[arg(long)]
+    pub(crate) veil_exact: bool,
     /// Loss of acuity in the dark (paper §5.3).
     #[arg(long, value_enum, default_value = "auto")]
     pub(crate) acuity: EffectArg,
@@ -199,6 +202,7 @@ impl LowArgs {
             luminance_scale: self.luminance_scale,
             bins: self.bins,
             veil: self.veil.effect(),
+            veil_exact: self.veil_exact,
             acuity: self.acuity.effect(),
             color: self.color.effect(),
             ..Config::default()

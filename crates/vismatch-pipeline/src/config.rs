@@ -95,6 +95,10 @@ pub struct Config {
     pub tolerance: f64,
     /// Veiling glare (§5.1, eq 9-12).
     pub veil: Effect,
+    /// Veil weights: the exact cos θ/θ² instead of the paper's eq 10
+    /// approximation cos θ/(2 − 2 cos θ), which the paper and pcond use and
+    /// which is within 1% of exact up to 19.7° but twice as fast.
+    pub veil_exact: bool,
     /// Loss of acuity (§5.3, eq 15).
     pub acuity: Effect,
     /// Mesopic colour loss (§5.2, eq 13).
@@ -126,6 +130,7 @@ impl Default for Config {
             bins: 100,
             tolerance: 0.025,
             veil: Effect::Auto,
+            veil_exact: false,
             acuity: Effect::Auto,
             color: Effect::Auto,
             center_weighted: false,

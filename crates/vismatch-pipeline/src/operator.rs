@@ -18,7 +18,7 @@ use rayon::prelude::*;
 use std::time::Instant;
 use vismatch_acuity::LevelRule;
 use vismatch_color::{Chromaticities, Mesopic, ScotopicModel};
-use vismatch_glare::VeilParams;
+use vismatch_glare::{VeilParams, VeilWeight};
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
     HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
@@ -300,10 +300,11 @@ pub fn run(
     // Veil (eq 9-12): on the foveal adaptation samples and on every pixel.
     if plan.veil.applied {
         let t = Instant::now();
-        let params = match config.compat {
+        let mut params = match config.compat {
             Compat::Paper => VeilParams::PAPER,
             Compat::Pcond => VeilParams::PCOND,
         };
+        params.weight = if config.veil_exact { VeilWeight::Exact } else { VeilWeight::Paper };
         let colors = fovea.colors();
         let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
         let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
