@@ -1,4 +1,28 @@
-//! vismatch facade
+//! vismatch: the visibility-matching tone reproduction operator of Ward
+//! Larson, Rushmeier and Piatko (1997), the operator behind RADIANCE's
+//! `pcond`, as a facade over its stage crates.
+//!
+//! # Where do I start
+//!
+//! [`pipeline::run`] maps a decoded picture in absolute units to display
+//! values with every stage in the paper's order. Each stage is also a crate
+//! of its own, usable alone: [`io`] (pictures), [`tvi`] (threshold vs
+//! intensity), [`histogram`] (histogram adjustment), [`glare`] (veil),
+//! [`acuity`] and [`color`] (mesopic colour loss).
+//!
+//! ```
+//! use vismatch::io::{read_picture, Limits};
+//! use vismatch::pipeline::{run, Config, RunOptions, Target};
+//!
+//! let pic = read_picture("tests/data/valid/sunny-office.hdr".as_ref(), &Limits::default())?;
+//! let out = run(pic, &Config::default(), Target::Srgb, RunOptions::default())?;
+//! // The sunny office needs compression, and its 1000:1 range calls for the veil.
+//! assert_eq!(out.report.contrast.operator, "histogram");
+//! assert!(out.report.effects.veil.applied);
+//! assert!(out.pixels.iter().all(|v| (0.0..=1.0).contains(v)));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
 pub use vismatch_acuity as acuity;
 pub use vismatch_color as color;
 pub use vismatch_glare as glare;

@@ -17,7 +17,7 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 use vismatch_io::{read_picture, write_picture, Limits, OutputFormat, WriteOptions};
-use vismatch_pipeline::{report::ms_since, run, PipelineError, RunOptions, Target};
+use vismatch_pipeline::{report::ms_since, run as run_pipeline, PipelineError, RunOptions, Target};
 
 /// A failure, already sorted by exit code.
 enum Failure {
@@ -61,12 +61,31 @@ fn chain(e: &dyn std::error::Error) -> String {
 
 /// Parse the process's arguments, run, and return the exit code.
 pub fn main() -> ExitCode {
+    run(std::env::args_os())
+}
+
+/// Run `vismatch` with the given arguments (the first is the program name)
+/// and return its exit code, as the binary would.
+///
+/// ```
+/// use std::process::ExitCode;
+/// // Bad arguments exit 1 with a one-line message on stderr.
+/// assert_eq!(vismatch_cli::run(["vismatch", "in.hdr", "-o", "out.gif"]), ExitCode::from(1));
+/// // A missing input exits 2.
+/// assert_eq!(vismatch_cli::run(["vismatch", "no-such.hdr", "-o", "out.png"]), ExitCode::from(2));
+/// ```
+pub fn run<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
     // `vismatch pcond ...`: pcond's own syntax (see the `pcond` module).
-    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let argv: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
     if argv.get(1).is_some_and(|a| a == "pcond") {
         return pcond::main(&argv[2..]);
     }
-    let low = match LowArgs::try_parse() {
+    let command_line = argv.iter().map(|a| a.to_string_lossy()).collect::<Vec<_>>().join(" ");
+    let low = match LowArgs::try_parse_from(&argv) {
         Ok(a) => a,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -81,7 +100,7 @@ pub fn main() -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    let result = low.resolve().map_err(Failure::Usage).and_then(|hi| execute(&hi));
+    let result = low.resolve().map_err(Failure::Usage).and_then(|hi| execute(&hi, &command_line));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
@@ -124,7 +143,7 @@ fn write_atomic(path: &Path, text: &str) -> Result<(), Failure> {
     Ok(())
 }
 
-fn execute(hi: &HiArgs) -> Result<(), Failure> {
+fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
     let start = Instant::now();
     for p in std::iter::once(&hi.output).chain(hi.map.iter()).chain(hi.json.iter()) {
         check_output_dir(p)?;
@@ -139,13 +158,12 @@ fn execute(hi: &HiArgs) -> Result<(), Failure> {
         header.push(format!("VIEW= {v}"));
     }
     let target = if hi.format.is_hdr() { Target::Native } else { Target::Srgb };
-    let mut rendered =
-        run(pic, &hi.config, target, RunOptions { strict: hi.strict }).map_err(|e| match e {
+    let mut rendered = run_pipeline(pic, &hi.config, target, RunOptions { strict: hi.strict })
+        .map_err(|e| match e {
             PipelineError::Config(_) => Failure::Usage(chain(&e)),
             _ => Failure::Input(format!("{input}: {}", chain(&e))),
         })?;
-    let args: Vec<String> = std::env::args().collect();
-    header.push(args.join(" ").replace(['\n', '\r'], " "));
+    header.push(command_line.replace(['\n', '\r'], " "));
     let opts = WriteOptions {
         depth: hi.depth,
         header_lines: header,

@@ -329,7 +329,7 @@ impl PcondArgs {
         // Not spelled in the main front end.
         config.center_weighted = self.has(DO_CWEIGHT);
         if let Some(p) = self.primaries {
-            if p.rgb_to_xyz().is_none() {
+            if vismatch_pipeline::display::luminance_weights(p).is_none() {
                 return Err(format!(
                     "pcond: -p: unusable primaries {:?} (collinear or white y = 0)",
                     [p.red, p.green, p.blue, p.white].concat()

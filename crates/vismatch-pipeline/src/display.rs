@@ -21,6 +21,22 @@ pub fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
     m
 }
 
+/// The colour crate's chromaticities for the io crate's primaries.
+pub fn chromaticities(p: Primaries) -> vismatch_color::Chromaticities {
+    vismatch_color::Chromaticities { red: p.red, green: p.green, blue: p.blue, white: p.white }
+}
+
+/// RGB → XYZ for `p`, white (1, 1, 1) at Y = 1 (`vismatch_color::rgb_to_xyz`).
+pub fn rgb_to_xyz(p: Primaries) -> Result<Mat3, ColorError> {
+    vismatch_color::rgb_to_xyz(&chromaticities(p)).map_err(|_| ColorError::Degenerate(p))
+}
+
+/// The luminance weights of `p` (the Y row of [`rgb_to_xyz`]), or `None` for
+/// degenerate primaries.
+pub fn luminance_weights(p: Primaries) -> Option<[f64; 3]> {
+    rgb_to_xyz(p).ok().map(|m| m[1])
+}
+
 /// XYZ of a chromaticity with Y = 1.
 fn white_xyz(xy: [f64; 2]) -> [f64; 3] {
     let y = xy[1].max(1e-9);
@@ -46,10 +62,11 @@ pub fn conversion(
     from: Primaries,
     to: Primaries,
 ) -> Result<Mat3, ColorError> {
-    let to_rgb = to.xyz_to_rgb().ok_or(ColorError::Degenerate(to))?;
+    let to_rgb =
+        vismatch_color::xyz_to_rgb(&chromaticities(to)).map_err(|_| ColorError::Degenerate(to))?;
     let (src_to_xyz, src_white) = match encoding {
         ColorEncoding::Xyz => (IDENTITY, [1.0 / 3.0, 1.0 / 3.0]),
-        _ => (from.rgb_to_xyz().ok_or(ColorError::Degenerate(from))?, from.white),
+        _ => (rgb_to_xyz(from)?, from.white),
     };
     let (ws, wd) = (white_xyz(src_white), white_xyz(to.white));
     let mut wb = IDENTITY;
@@ -106,6 +123,25 @@ mod tests {
         let m = conversion(ColorEncoding::Rgb, Primaries::SRGB, Primaries::SRGB).unwrap();
         let r = apply(&m, [1.0, 0.0, 0.0]);
         assert!((r[0] - 1.0).abs() < 1e-9 && r[1].abs() < 1e-9, "same space is identity {r:?}");
+    }
+
+    #[test]
+    fn luminance_weights_of_known_primaries() {
+        // RADIANCE color.h: CIE_rf ≈ .265, CIE_gf ≈ .670, CIE_bf ≈ .065.
+        let y = luminance_weights(Primaries::RADIANCE).unwrap();
+        for (got, want) in y.iter().zip([0.2651, 0.6701, 0.0648]) {
+            assert!((got - want).abs() < 5e-4, "RADIANCE Y row {got} vs {want}");
+        }
+        // IEC 61966-2-1.
+        let y = luminance_weights(Primaries::SRGB).unwrap();
+        for (got, want) in y.iter().zip([0.2126, 0.7152, 0.0722]) {
+            assert!((got - want).abs() < 1e-4, "sRGB Y row {got} vs {want}");
+        }
+        let collinear =
+            Primaries { red: [0.1, 0.1], green: [0.2, 0.2], blue: [0.3, 0.3], white: [0.25, 0.25] };
+        assert_eq!(luminance_weights(collinear), None, "collinear primaries");
+        let nan = Primaries { red: [f64::NAN, 0.3], ..Primaries::SRGB };
+        assert_eq!(luminance_weights(nan), None, "NaN chromaticity");
     }
 
     #[test]

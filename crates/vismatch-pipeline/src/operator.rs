@@ -17,7 +17,7 @@ use ndarray::{Array3, Axis};
 use rayon::prelude::*;
 use std::time::Instant;
 use vismatch_acuity::LevelRule;
-use vismatch_color::{Chromaticities, Mesopic, ScotopicModel};
+use vismatch_color::{Mesopic, ScotopicModel};
 use vismatch_glare::{VeilParams, VeilWeight};
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
@@ -143,8 +143,8 @@ pub fn luminance_coefficients(pic: &HdrPicture, config: &Config) -> [f64; 3] {
             let k = config.luminance_scale.unwrap_or(WHITE_EFFICACY);
             let y = info
                 .primaries
-                .and_then(|p| p.luminance_coefficients())
-                .or_else(|| Primaries::RADIANCE.luminance_coefficients())
+                .and_then(display::luminance_weights)
+                .or_else(|| display::luminance_weights(Primaries::RADIANCE))
                 .unwrap_or([0.265, 0.670, 0.065]);
             y.map(|c| c * k / exposure)
         }
@@ -340,7 +340,7 @@ pub fn run(
             }
             (compat, _) => {
                 let m = if compat == Compat::Paper { Mesopic::paper() } else { Mesopic::pcond() };
-                (m, vismatch_color::rgb_to_xyz(&chromaticities(src_primaries))?)
+                (m, vismatch_color::rgb_to_xyz(&display::chromaticities(src_primaries))?)
             }
         };
         vismatch_color::apply_mesopic(
@@ -399,7 +399,7 @@ pub fn run(
     let (matrix, out_primaries, lum_out) = match (target, config.output_primaries) {
         (Target::Native, Some(dest)) => {
             let m = display::conversion(encoding, src_primaries, dest)?;
-            let y = dest.luminance_coefficients().ok_or(ColorError::Degenerate(dest))?;
+            let y = display::luminance_weights(dest).ok_or(ColorError::Degenerate(dest))?;
             (m, dest, y.map(to_f32))
         }
         _ => output_space(encoding, src_primaries, target)?,
@@ -583,11 +583,6 @@ fn scene_facts(
     }
 }
 
-/// The colour crate's chromaticities for the io crate's primaries.
-fn chromaticities(p: Primaries) -> Chromaticities {
-    Chromaticities { red: p.red, green: p.green, blue: p.blue, white: p.white }
-}
-
 /// The histogram adjustment, or the linear operator where it is asked for or
 /// the scene needs no compression (DESIGN §1.8, §1.11).
 fn choose_mapping(
@@ -714,7 +709,7 @@ pub fn output_space(
     } else {
         display::conversion(encoding, src, dest)?
     };
-    let y = dest.luminance_coefficients().ok_or(ColorError::Degenerate(dest))?;
+    let y = display::luminance_weights(dest).ok_or(ColorError::Degenerate(dest))?;
     Ok((m, dest, y.map(to_f32)))
 }
 

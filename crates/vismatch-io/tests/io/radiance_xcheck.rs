@@ -181,7 +181,8 @@ fn ra_xyze_output_is_xyz_of_radiance_primaries() {
     assert_matches_pvalue(&pvalue, &xyz_path, &xyz, "ra_xyze");
     // ra_xyze stores XYZ = M·RGB and records EXPOSURE = 1/179 (so that Y / EXPOSURE is cd/m²).
     assert!((xyz.info.exposure * 179.0 - 1.0).abs() < 1e-3, "exposure {}", xyz.info.exposure);
-    let m = Primaries::RADIANCE.rgb_to_xyz().expect("matrix");
+    // The Y row of RADIANCE's RGB→XYZ matrix (color.h: CIE_rf, CIE_gf, CIE_bf).
+    let m = [[0.0; 3], [0.2651, 0.6701, 0.0648], [0.0; 3]];
     for r in 0..6 {
         for c in 0..11 {
             let p: Vec<f64> = (0..3).map(|k| f64::from(rgb.pixels[[r, c, k]])).collect();
