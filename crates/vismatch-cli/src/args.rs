@@ -17,23 +17,6 @@ pub(crate) enum ContrastArg {
     None,
 }
 
-/// Projection names on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub(crate) enum ProjectionArg {
-    /// Pinhole camera (RADIANCE -vtv).
-    Perspective,
-    /// Angular fisheye (RADIANCE -vta).
-    Angular,
-    /// Hemispherical fisheye (RADIANCE -vth).
-    Hemispherical,
-    /// Cylindrical panorama (RADIANCE -vtc).
-    Cylindrical,
-    /// Stereographic fisheye (RADIANCE -vts).
-    Planisphere,
-    /// Latitude/longitude panorama (360x180 by default).
-    Equirect,
-}
-
 /// Whether to simulate a human-vision effect.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(crate) enum EffectArg {
@@ -109,8 +92,9 @@ pub(crate) struct LowArgs {
     #[arg(long, value_name = "H[xV]", value_parser = parse_fov)]
     pub(crate) fov: Option<(f64, Option<f64>)>,
     /// Projection of the picture.
-    #[arg(long, value_enum)]
-    pub(crate) projection: Option<ProjectionArg>,
+    #[arg(long, value_parser = parse_projection,
+          value_name = "perspective|angular|hemispherical|cylindrical|planisphere|equirect")]
+    pub(crate) projection: Option<Projection>,
     /// RADIANCE view options, applied over the picture's VIEW= header.
     #[arg(long, value_name = "OPTIONS", allow_hyphen_values = true)]
     pub(crate) view: Option<String>,
@@ -140,6 +124,13 @@ pub(crate) struct LowArgs {
     /// Histogram bins.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub(crate) bins: usize,
+}
+
+fn parse_projection(s: &str) -> Result<Projection, String> {
+    Projection::from_name(s).ok_or_else(|| {
+        let names: Vec<&str> = Projection::ALL.iter().map(|p| p.name()).collect();
+        format!("'{s}' is not a projection (expected one of {})", names.join(", "))
+    })
 }
 
 fn parse_fov(s: &str) -> Result<(f64, Option<f64>), String> {
@@ -190,14 +181,7 @@ impl LowArgs {
             display_max: self.display_max,
             display_range: self.display_range,
             fov: self.fov,
-            projection: self.projection.map(|p| match p {
-                ProjectionArg::Perspective => Projection::Perspective,
-                ProjectionArg::Angular => Projection::Angular,
-                ProjectionArg::Hemispherical => Projection::Hemispherical,
-                ProjectionArg::Cylindrical => Projection::Cylindrical,
-                ProjectionArg::Planisphere => Projection::Planisphere,
-                ProjectionArg::Equirect => Projection::Equirect,
-            }),
+            projection: self.projection,
             view: self.view,
             luminance_scale: self.luminance_scale,
             bins: self.bins,

@@ -31,6 +31,21 @@ pub enum Projection {
 }
 
 impl Projection {
+    /// Every projection, in the order the command line lists them.
+    pub const ALL: [Projection; 6] = [
+        Self::Perspective,
+        Self::Angular,
+        Self::Hemispherical,
+        Self::Cylindrical,
+        Self::Planisphere,
+        Self::Equirect,
+    ];
+
+    /// The projection called `name` (see [`Projection::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
     /// The name used on the command line and in reports.
     pub fn name(self) -> &'static str {
         match self {
