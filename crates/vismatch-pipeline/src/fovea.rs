@@ -135,29 +135,19 @@ impl FovealImage {
     ) -> Self {
         let (fw, fh) = size;
         let rgb = box_filter(pixels, fw, fh);
-        let luminance = rgb
-            .outer_iter()
-            .flat_map(|row| {
-                row.outer_iter()
-                    .map(|p| {
-                        let l = lum_coef[0] * f64::from(p[0])
-                            + lum_coef[1] * f64::from(p[1])
-                            + lum_coef[2] * f64::from(p[2]);
-                        if l.is_finite() {
-                            l.max(0.0)
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect::<Vec<_>>()
-            })
-            .collect();
         let (direction, solid_angle) = sample_geometry(view, fw, fh);
-        FovealImage { width: fw, height: fh, rgb, luminance, direction, solid_angle }
+        let mut f = FovealImage {
+            width: fw,
+            height: fh,
+            rgb,
+            luminance: Vec::new(),
+            direction,
+            solid_angle,
+        };
+        f.luminance = f.colors().into_iter().map(|c| cell_luminance(lum_coef, c)).collect();
+        f
     }
-}
 
-impl FovealImage {
     /// The cells' colours as a flat list, row-major.
     pub fn colors(&self) -> Vec<[f32; 3]> {
         self.rgb
@@ -174,11 +164,20 @@ impl FovealImage {
             for (ch, v) in c.iter().enumerate() {
                 self.rgb[[y, x, ch]] = *v;
             }
-            let l = lum_coef[0] * f64::from(c[0])
-                + lum_coef[1] * f64::from(c[1])
-                + lum_coef[2] * f64::from(c[2]);
-            self.luminance[k] = if l.is_finite() { l.max(0.0) } else { 0.0 };
+            self.luminance[k] = cell_luminance(lum_coef, *c);
         }
+    }
+}
+
+/// A cell's luminance, cd/m²: `lum_coef` · rgb, never negative or non-finite.
+fn cell_luminance(lum_coef: [f64; 3], c: [f32; 3]) -> f64 {
+    let l = lum_coef[0] * f64::from(c[0])
+        + lum_coef[1] * f64::from(c[1])
+        + lum_coef[2] * f64::from(c[2]);
+    if l.is_finite() {
+        l.max(0.0)
+    } else {
+        0.0
     }
 }
 
