@@ -246,8 +246,6 @@ pub fn run(
         ));
     }
     let mut lum = census::luminances(pixels.view(), coef);
-    // Statistics of the picture as read, before any effect changes it.
-    let stats = census::stats(&mut lum.clone());
     timings.census = Some(ms_since(t));
     if view_source == ViewSource::Default40 {
         decisions.push(format!(
@@ -352,7 +350,11 @@ pub fn run(
         )?;
         timings.color = Some(ms_since(t));
     }
+    // Statistics describe the picture as read: take them from `lum` (which
+    // they reorder) before an effect makes it stale, or after the map pass.
+    let mut stats = None;
     if plan.veil.applied || plan.acuity.applied || plan.color.applied {
+        stats = Some(census::stats(&mut lum));
         lum = census::luminances(pixels.view(), coef);
     }
 
@@ -406,7 +408,7 @@ pub fn run(
     };
     map_pixels(&mut pixels, &lum, &mapping, &display, coef, &matrix, lum_out, target);
     timings.map = Some(ms_since(t));
-
+    let stats = stats.unwrap_or_else(|| census::stats(&mut lum));
     drop(lum);
     let report = Report {
         input: InputReport {
