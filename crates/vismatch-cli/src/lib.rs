@@ -133,6 +133,15 @@ fn check_output_dir(path: &Path) -> Result<(), Failure> {
 /// leaves a partial or clobbered file.
 fn write_atomic(path: &Path, text: &str) -> Result<(), Failure> {
     let fail = |e: std::io::Error| Failure::Output(format!("{}: {}", path.display(), e));
+    // Devices and pipes (`/dev/null`, a FIFO) are written in place: renaming
+    // over them would replace the device with a regular file.
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|mut f| f.write_all(text.as_bytes()))
+            .map_err(fail);
+    }
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

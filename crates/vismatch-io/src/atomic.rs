@@ -29,10 +29,22 @@ impl Drop for TempFile {
 ///
 /// The temporary file lives in the target's directory so that the rename stays on one file
 /// system (and is atomic there). On any error it is removed and `target` is left untouched.
+///
+/// A target that exists but is not a regular file (`/dev/null`, `/dev/stdout`, a FIFO) is
+/// written in place: renaming over it would replace the device with a file (as root, a
+/// `vismatch pcond in.hdr /dev/null` once turned this machine's `/dev/null` into a regular
+/// file that later commands read as their input).
 pub(crate) fn write_atomically<F>(target: &Path, write: F) -> Result<(), IoError>
 where
     F: FnOnce(&mut BufWriter<File>) -> Result<(), IoError>,
 {
+    if fs::metadata(target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        let mut out =
+            BufWriter::with_capacity(1 << 16, OpenOptions::new().write(true).open(target)?);
+        write(&mut out)?;
+        out.flush()?;
+        return Ok(());
+    }
     let name = target.file_name().ok_or_else(|| {
         IoError::Io(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,

@@ -87,3 +87,23 @@ fn successful_writes_replace_the_target() {
     }
     assert_eq!(entries(dir.path()).len(), 6, "only the targets");
 }
+
+/// Regression: writing to a device must not replace it with a regular file
+/// (a `vismatch pcond in.hdr /dev/null` run as root once turned /dev/null into a
+/// file, which broke every later command that read from it).
+#[cfg(unix)]
+#[test]
+fn r_dev_null_stays_a_device() {
+    use std::os::unix::fs::FileTypeExt;
+    let null = Path::new("/dev/null");
+    if !std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device()) {
+        eprintln!("note: skipping: /dev/null is not a character device here");
+        return;
+    }
+    let p = ramp(4, 3);
+    for fmt in [OutputFormat::Radiance, OutputFormat::Pfm, OutputFormat::Png] {
+        write_picture(null, p.view(), fmt, &WriteOptions::default()).expect("write to /dev/null");
+        let m = std::fs::metadata(null).expect("/dev/null");
+        assert!(m.file_type().is_char_device(), "{fmt:?}: /dev/null is still a device");
+    }
+}
