@@ -121,6 +121,46 @@ pub struct PictureInfo {
     /// `COLORCORR=`, `PRIMARIES=`, `PIXASPECT=` or `VIEW=`), without its newline, so it can be
     /// echoed into an output header.
     pub other_lines: Vec<String>,
+    /// The order the pixels were stored in the file (RADIANCE's resolution line; the standard
+    /// order for every other format). The pixels themselves are always in standard layout; this
+    /// is kept because a reader that walks the file, as pcond's point sampler does, sees them
+    /// in this order.
+    pub scan_order: ScanOrder,
+}
+
+/// The order of a RADIANCE picture's pixels in its file, from the resolution line
+/// (`resolu.h`): scanlines are rows or columns, each run in either direction. The default is
+/// the standard `-Y N +X M`: rows from the top, each from the left.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ScanOrder {
+    /// Scanlines are columns (`±X M ±Y N`) rather than rows.
+    pub columns: bool,
+    /// X decreases along the file: columns (or pixels in a row) run right to left.
+    pub right_to_left: bool,
+    /// Y increases along the file: rows (or pixels in a column) run bottom to top.
+    pub bottom_to_top: bool,
+}
+
+impl ScanOrder {
+    /// The number of pixels in one scanline of a `width` × `height` picture.
+    pub fn scan_len(&self, width: usize, height: usize) -> usize {
+        if self.columns {
+            height
+        } else {
+            width
+        }
+    }
+
+    /// The `(row, col)` in standard layout (row 0 at the top, column 0 at the left) of the
+    /// pixel at `index` in file order of a `width` × `height` picture.
+    pub fn pixel(&self, width: usize, height: usize, index: usize) -> (usize, usize) {
+        let len = self.scan_len(width, height).max(1);
+        let (scan, along) = (index / len, index % len);
+        let (x, y) = if self.columns { (scan, along) } else { (along, scan) };
+        let col = if self.right_to_left { width.saturating_sub(1 + x) } else { x };
+        let row = if self.bottom_to_top { height.saturating_sub(1 + y) } else { y };
+        (row, col)
+    }
 }
 
 impl PictureInfo {
@@ -139,8 +179,16 @@ impl PictureInfo {
             pixel_aspect: 1.0,
             view: None,
             other_lines: Vec::new(),
+            scan_order: ScanOrder::default(),
         }
     }
+}
+
+/// What a colour becomes when stored in a RADIANCE picture and read back: RGBE keeps 8 bits
+/// of mantissa under a shared exponent. pcond reads its foveal image from `pfilt` through such
+/// a picture, so a faithful imitation of pcond rounds the same way.
+pub fn rgbe_round_trip(rgb: [f32; 3]) -> [f32; 3] {
+    rgbe::decode_pixel(rgbe::encode_pixel(rgb))
 }
 
 /// A decoded high-dynamic-range picture.

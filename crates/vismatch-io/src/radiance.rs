@@ -13,7 +13,9 @@ use rayon::prelude::*;
 use crate::error::{invalid, invalid_argument, read_error, unsupported, IoError};
 use crate::limits::{grow, zeroed, Limits};
 use crate::rgbe::{self, ScanError};
-use crate::{ColorEncoding, HdrPicture, PictureFormat, PictureInfo, Primaries, WriteOptions};
+use crate::{
+    ColorEncoding, HdrPicture, PictureFormat, PictureInfo, Primaries, ScanOrder, WriteOptions,
+};
 
 /// The header must end within this many bytes; real headers are a few KB.
 const MAX_HEADER_BYTES: u64 = 1 << 20;
@@ -34,8 +36,9 @@ const XYZE_FORMAT: &str = "32-bit_rle_xyze";
 /// Values are returned as stored (EXPOSURE= is reported in [`PictureInfo::exposure`], not
 /// divided out). Reads exactly the picture, so the stream can be a pipe.
 pub fn read_radiance<R: BufRead>(mut reader: R, limits: &Limits) -> Result<HdrPicture, IoError> {
-    let info = read_header(&mut reader)?;
+    let mut info = read_header(&mut reader)?;
     let res = read_resolution(&mut reader)?;
+    info.scan_order = res.scan_order();
     let (width, height) = (res.width, res.height);
     let npix = limits.check(width as u64, height as u64, READ_BYTES_PER_PIXEL)?;
     let (scans, scan_len) = if res.y_major { (height, width) } else { (width, height) };
@@ -92,6 +95,15 @@ impl Resolution {
     /// RADIANCE's standard `-Y N +X M`: file order is already top-left first, row by row.
     fn is_standard(&self) -> bool {
         self.y_major && self.y_decreasing && !self.x_decreasing
+    }
+
+    /// The same orientation, as the public [`ScanOrder`].
+    fn scan_order(&self) -> ScanOrder {
+        ScanOrder {
+            columns: !self.y_major,
+            right_to_left: self.x_decreasing,
+            bottom_to_top: !self.y_decreasing,
+        }
     }
 
     /// Index in file order of the pixel at `row` (from the top) and `col` (from the left).
@@ -314,6 +326,27 @@ mod tests {
 
     fn res(line: &str) -> Result<Resolution, IoError> {
         read_resolution(&mut format!("{line}\n").as_bytes())
+    }
+
+    #[test]
+    fn scan_order_inverts_the_stored_index_in_all_eight_orientations() {
+        for line in [
+            "-Y 2 +X 3",
+            "-Y 2 -X 3",
+            "+Y 2 +X 3",
+            "+Y 2 -X 3",
+            "+X 3 +Y 2",
+            "+X 3 -Y 2",
+            "-X 3 +Y 2",
+            "-X 3 -Y 2",
+        ] {
+            let r = res(line).expect("orientation");
+            let order = r.scan_order();
+            for i in 0..6 {
+                let (row, col) = order.pixel(3, 2, i);
+                assert_eq!(r.stored_index(row, col), i, "{line}: file index {i}");
+            }
+        }
     }
 
     #[test]

@@ -8,6 +8,7 @@ use crate::view::{triangle_solid_angle, View, FOVEAL_DIAMETER};
 use glam::DVec3;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
+use vismatch_io::rgbe_round_trip;
 
 /// Which rule sets the foveal grid size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,6 +38,17 @@ pub fn foveal_size(view: &View, width: usize, height: usize, rule: FoveaRule) ->
         fh = fh.min(height.max(2));
     }
     (fw, fh)
+}
+
+/// How the picture is filtered down to the foveal grid.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FoveaFilter {
+    /// [`box_filter`]: every pixel weighs in proportion to the area it shares with a cell.
+    #[default]
+    AreaWeighted,
+    /// What pcond gets from `pfilt -1 -b -pa 0 -x W -y H`: [`pfilt_box_filter`], then stored
+    /// as RGBE and read back.
+    Pfilt,
 }
 
 /// The foveal grid: one sample per cell, row 0 at the top like the picture.
@@ -124,6 +136,62 @@ pub fn box_filter(pixels: ArrayView3<f32>, fw: usize, fh: usize) -> Array3<f32> 
     out
 }
 
+/// `pfilt`'s one-pass box filter (`dobox` in pf3.c), for reproducing pcond's foveal image.
+///
+/// Each input pixel belongs wholly to one output cell, the one its left (top) edge falls in:
+/// column `x` goes to cell `floor(x · fw / w)`, so cells hold whole pixels in unequal counts
+/// (8 or 9 for 512 → 60) and a pixel is never split as [`box_filter`] splits it. Sums run in
+/// f32 in pfilt's order (rows, then columns) and are scaled by 1/count in f64, as pfilt does.
+pub fn pfilt_box_filter(pixels: ArrayView3<f32>, fw: usize, fh: usize) -> Array3<f32> {
+    let (h, w, _) = pixels.dim();
+    // The input range of each cell along one axis: pfilt keeps `x` when
+    // -0.5 <= (n_out / n_in)·x - (cell + 0.5) < 0.5.
+    let ranges = |n_in: usize, n_out: usize| -> Vec<std::ops::Range<usize>> {
+        let ratio = n_out as f64 / n_in as f64;
+        let cell_of = |i: usize| {
+            let c = floor_index(ratio * i as f64).min(n_out.saturating_sub(1));
+            // Guard the float edge the way pfilt's test decides it.
+            if ratio * i as f64 - (c as f64 + 0.5) >= 0.5 {
+                c + 1
+            } else {
+                c
+            }
+        };
+        let mut start = 0;
+        (0..n_out)
+            .map(|c| {
+                let mut end = start;
+                while end < n_in && cell_of(end) == c {
+                    end += 1;
+                }
+                let range = start..end;
+                start = end;
+                range
+            })
+            .collect()
+    };
+    let (xr, yr) = (ranges(w, fw), ranges(h, fh));
+    let mut out = Array3::<f32>::zeros((fh, fw, 3));
+    out.axis_iter_mut(Axis(0)).into_par_iter().zip(yr.par_iter()).for_each(|(mut orow, ys)| {
+        for (x, xs) in xr.iter().enumerate() {
+            let mut s = [0.0f32; 3];
+            for y in ys.clone() {
+                for i in xs.clone() {
+                    for (c, sc) in s.iter_mut().enumerate() {
+                        *sc += pixels[[y, i, c]];
+                    }
+                }
+            }
+            let count = ys.len() * xs.len();
+            let scale = if count > 1 { 1.0 / count as f64 } else { 1.0 };
+            for (c, sc) in s.iter().enumerate() {
+                orow[[x, c]] = to_f32(f64::from(*sc) * scale);
+            }
+        }
+    });
+    out
+}
+
 impl FovealImage {
     /// Build the foveal image of `pixels` for `view`: box filter, luminance
     /// (`lum_coef` · rgb, in cd/m² per raw unit), directions and solid angles.
@@ -133,8 +201,29 @@ impl FovealImage {
         size: (usize, usize),
         lum_coef: [f64; 3],
     ) -> Self {
+        Self::with_filter(pixels, view, size, lum_coef, FoveaFilter::AreaWeighted)
+    }
+
+    /// [`FovealImage::new`] with the filter chosen.
+    pub fn with_filter(
+        pixels: ArrayView3<f32>,
+        view: &View,
+        size: (usize, usize),
+        lum_coef: [f64; 3],
+        filter: FoveaFilter,
+    ) -> Self {
         let (fw, fh) = size;
-        let rgb = box_filter(pixels, fw, fh);
+        let rgb = match filter {
+            FoveaFilter::AreaWeighted => box_filter(pixels, fw, fh),
+            FoveaFilter::Pfilt => {
+                let mut rgb = pfilt_box_filter(pixels, fw, fh);
+                for mut p in rgb.lanes_mut(Axis(2)) {
+                    let q = rgbe_round_trip([p[0], p[1], p[2]]);
+                    p.iter_mut().zip(q).for_each(|(v, q)| *v = q);
+                }
+                rgb
+            }
+        };
         let (direction, solid_angle) = sample_geometry(view, fw, fh);
         let mut f = FovealImage {
             width: fw,
@@ -251,6 +340,18 @@ mod tests {
         let f = box_filter(p.view(), 2, 1);
         assert!((f[[0, 0, 0]] - 4.0).abs() < 1e-6, "left {}", f[[0, 0, 0]]);
         assert!((f[[0, 1, 1]] - 8.0).abs() < 1e-6, "right {}", f[[0, 1, 1]]);
+    }
+
+    #[test]
+    fn pfilt_box_gives_each_pixel_wholly_to_one_cell() {
+        // 10 columns into 3 cells: pfilt's rule floor(x · 3 / 10) gives 4, 3, 3 pixels.
+        let mut p = Array3::<f32>::zeros((1, 10, 3));
+        for x in 0..10 {
+            p[[0, x, 0]] = x as f32;
+        }
+        let out = pfilt_box_filter(p.view(), 3, 1);
+        let means = [out[[0, 0, 0]], out[[0, 1, 0]], out[[0, 2, 0]]];
+        assert_eq!(means, [1.5, 5.0, 8.0], "cells hold columns 0-3, 4-6, 7-9");
     }
 
     #[test]

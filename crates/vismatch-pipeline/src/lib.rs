@@ -37,6 +37,7 @@ pub mod effects;
 pub mod fovea;
 mod num;
 mod operator;
+pub mod points;
 pub mod report;
 pub mod view;
 

@@ -6,8 +6,9 @@ use crate::census::{self, Census};
 use crate::config::{Compat, Config, ConfigError, Contrast};
 use crate::display::{self, ColorError, Mat3, IDENTITY};
 use crate::effects::{self, SceneFacts};
-use crate::fovea::{foveal_size, FoveaRule, FovealImage};
+use crate::fovea::{foveal_size, FoveaFilter, FoveaRule, FovealImage};
 use crate::num::{floor_index, to_f32};
+use crate::points::{PcondPointSampler, PCOND_POINTS_PER_FOVEAL_SAMPLE};
 use crate::report::{
     ms_since, ContrastReport, DisplayReport, FoveaReport, InputReport, LuminanceReport, Report,
     Timings,
@@ -176,35 +177,6 @@ fn resolve_view(pic: &HdrPicture, config: &Config) -> Result<(View, ViewSource),
     })
 }
 
-/// A stateless 64-bit mix (SplitMix64's finaliser). Hand-written because the
-/// point samples must depend only on their index, not on a generator's
-/// sequence, so any thread count gives the same samples.
-fn mix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// pcond's full-resolution point samples (16 per foveal sample, at most one
-/// per pixel), drawn here by stratified sampling with a fixed hash instead
-/// of pcond's `drand48` stream: one pixel at random within each of `n`
-/// equal runs of the picture, so the result is deterministic.
-fn point_samples(lum: &[f32], n: usize) -> Vec<f64> {
-    let total = lum.len();
-    if n == 0 || total == 0 {
-        return Vec::new();
-    }
-    (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let u = (mix64(i as u64) >> 11) as f64 / (1u64 << 53) as f64;
-            let idx = floor_index((i as f64 + u) * total as f64 / n as f64).min(total - 1);
-            f64::from(lum[idx])
-        })
-        .collect()
-}
-
 /// Run the operator on `pic`, consuming it (pixels are mapped in place).
 pub fn run(
     pic: HdrPicture,
@@ -220,6 +192,7 @@ pub fn run(
     let format = pic.info.format.name();
     let encoding = pic.info.encoding;
     let src_primaries = pic.info.primaries.unwrap_or(Primaries::RADIANCE);
+    let scan_order = pic.info.scan_order;
 
     // Census and repair of bad pixels.
     let t = Instant::now();
@@ -261,7 +234,11 @@ pub fn run(
         Compat::Pcond => FoveaRule::Pcond,
     };
     let fsize = foveal_size(&view, w, h, rule);
-    let fovea = FovealImage::new(pixels.view(), &view, fsize, coef);
+    let filter = match config.compat {
+        Compat::Paper => FoveaFilter::AreaWeighted,
+        Compat::Pcond => FoveaFilter::Pfilt,
+    };
+    let fovea = FovealImage::with_filter(pixels.view(), &view, fsize, coef, filter);
     timings.fovea = Some(ms_since(t));
 
     // What the histogram counts, before any effect: pcond's point samples
@@ -271,11 +248,13 @@ pub fn run(
         Compat::Paper => HistogramSpec { bins: config.bins, ..HistogramSpec::paper() },
         Compat::Pcond => HistogramSpec { bins: config.bins, ..HistogramSpec::pcond() },
     };
+    let mut sampler = PcondPointSampler::new();
+    let n_points = PCOND_POINTS_PER_FOVEAL_SAMPLE * fovea.luminance.len();
     let points = match config.compat {
         Compat::Paper => Vec::new(),
-        Compat::Pcond => point_samples(&lum, (16 * fovea.luminance.len()).min(lum.len())),
+        Compat::Pcond => sampler.draw(&lum, w, h, scan_order, n_points),
     };
-    let inputs = HistogramInputs {
+    let mut inputs = HistogramInputs {
         weights: sample_weights(fovea.width, fovea.height, config.center_weighted),
         points,
         fixation_cells: config
@@ -308,6 +287,11 @@ pub fn run(
         let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
         fovea.set_colors(&adapted, coef);
         vismatch_glare::apply_to_picture(&mut pixels, &veil, fovea.width, fovea.height, &params)?;
+        if config.compat == Compat::Pcond {
+            // pcond recomputes its histogram after the veil with fresh point samples of the
+            // picture as read, continuing its random stream (`compveil` → `comphist`).
+            inputs.points = sampler.draw(&lum, w, h, scan_order, n_points);
+        }
         timings.veil = Some(ms_since(t));
     }
     // Acuity (eq 15), from the adaptation (veil included), never the pixel.
@@ -768,20 +752,4 @@ pub fn map_pixels(
             }
         },
     );
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn point_samples_are_deterministic_and_spread() {
-        let lum: Vec<f32> = (0..1000).map(|i| i as f32).collect();
-        let a = point_samples(&lum, 100);
-        let b = point_samples(&lum, 100);
-        assert_eq!(a, b, "deterministic");
-        for (i, v) in a.iter().enumerate() {
-            assert!(floor_index(*v / 10.0) == i, "sample {i} in its own stratum: {v}");
-        }
-    }
 }
