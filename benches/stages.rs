@@ -13,8 +13,8 @@ use vismatch::io::{
     WriteOptions,
 };
 use vismatch::pipeline::{
-    census, fovea::FovealImage, luminance_coefficients, map_pixels, output_space, Config, Mapping,
-    Target, View, ViewOptions,
+    census, fovea::FovealImage, luminance_coefficients, map_pixels, output_space, Config,
+    GamutClip, Mapping, Target, View, ViewOptions,
 };
 
 const W: usize = 4096;
@@ -106,9 +106,13 @@ fn stages(c: &mut Criterion) {
             BenchmarkId::new("map", format!("{target:?}")),
             &target,
             |b, &target| {
+                let clip = match target {
+                    Target::Srgb => GamutClip::TowardGrey(lum_out),
+                    Target::Native => GamutClip::None,
+                };
                 b.iter_batched(
                     || pixels.clone(),
-                    |mut p| map_pixels(&mut p, &lum, &mapping, &display, coef, &m, lum_out, target),
+                    |mut p| map_pixels(&mut p, &lum, &mapping, &display, coef, &m, clip),
                     criterion::BatchSize::LargeInput,
                 )
             },

@@ -99,8 +99,47 @@ pub fn clip_toward_grey(c: [f32; 3], lum: [f32; 3]) -> [f32; 3] {
     c.map(|v| (g + t * (v - g)).clamp(0.0, 1.0))
 }
 
+/// RADIANCE's `bright()` weights (color.h `CIE_rf`, `CIE_gf`, `CIE_bf`): the luminance of
+/// RGB in its standard primaries, which pcond uses whatever the output primaries are.
+pub const RADIANCE_BRIGHT: [f32; 3] = [0.265_074_13, 0.670_114_6, 0.064_811_24];
+
+/// pcond's gamut clip (`matscan`: `clipgamut(col, greypoint(col), CGAMUT, 0, 1)`): the grey
+/// target is the brightness of the colour with each channel first clamped to [0, 1], and the
+/// colour moves toward it until every channel is in [0, 1]. Not luminance-preserving for
+/// saturated colours (the clamped grey is darker), which is why [`clip_toward_grey`] is the
+/// default; this one is for reproducing pcond.
+#[inline]
+pub fn clip_like_pcond(c: [f32; 3]) -> [f32; 3] {
+    if c.iter().all(|v| (0.0..=1.0).contains(v)) {
+        return c;
+    }
+    let clamped = c.map(|v| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 });
+    let g = RADIANCE_BRIGHT.iter().zip(clamped).map(|(w, v)| w * v).sum::<f32>();
+    let mut t = 1.0f32;
+    for &v in &c {
+        if v > 1.0 {
+            t = t.min((1.0 - g) / (v - g));
+        } else if v < 0.0 {
+            t = t.min(g / (g - v));
+        }
+    }
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    c.map(|v| (g + t * (v - g)).clamp(0.0, 1.0))
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn pcond_clip_matches_a_pcond_pixel() {
+        // A blue bulb in the lamps scene: vismatch's unclipped value and pcond's output
+        // (pvalue -o -d; pcond's RGBE output rounds to 1/128 at this exponent).
+        let o = clip_like_pcond([0.3594, 0.5469, 4.891]);
+        let pcond = [0.5039f32, 0.5273, 1.004];
+        for (a, b) in o.iter().zip(pcond) {
+            assert!((a - b).abs() <= 1.0 / 128.0, "{o:?} vs pcond {pcond:?}");
+        }
+    }
+
     use super::*;
 
     fn apply(m: &Mat3, v: [f64; 3]) -> [f64; 3] {

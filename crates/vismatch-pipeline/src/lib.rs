@@ -43,8 +43,8 @@ pub mod view;
 
 pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations};
 pub use operator::{
-    luminance_coefficients, map_pixels, output_space, run, Mapping, PipelineError, Rendered,
-    RunOptions, Target, WHITE_EFFICACY,
+    luminance_coefficients, map_pixels, output_space, run, GamutClip, Mapping, PipelineError,
+    Rendered, RunOptions, Target, WHITE_EFFICACY,
 };
 pub use report::Report;
 pub use view::{Projection, View, ViewOptions};

@@ -193,6 +193,7 @@ pub fn run(
     let encoding = pic.info.encoding;
     let src_primaries = pic.info.primaries.unwrap_or(Primaries::RADIANCE);
     let scan_order = pic.info.scan_order;
+    let has_primaries_line = pic.info.primaries.is_some();
 
     // Census and repair of bad pixels.
     let t = Instant::now();
@@ -382,15 +383,32 @@ pub fn run(
 
     // The fused per-pixel pass.
     let t = Instant::now();
+    // pcond converts to its output primaries and clips the gamut (`matscan`) whenever the
+    // input is XYZ, has a PRIMARIES= line (even the standard one: pcond compares pointers,
+    // and reads the header after choosing its output primaries) or -p is given.
+    let pcond_matscan = config.compat == Compat::Pcond
+        && target == Target::Native
+        && (has_primaries_line
+            || encoding == ColorEncoding::Xyz
+            || config.output_primaries.is_some());
     let (matrix, out_primaries, lum_out) = match (target, config.output_primaries) {
         (Target::Native, Some(dest)) => {
             let m = display::conversion(encoding, src_primaries, dest)?;
             let y = display::luminance_weights(dest).ok_or(ColorError::Degenerate(dest))?;
             (m, dest, y.map(to_f32))
         }
+        (Target::Native, None) if pcond_matscan => {
+            let dest = Primaries::RADIANCE;
+            (display::conversion(encoding, src_primaries, dest)?, dest, [0.0; 3])
+        }
         _ => output_space(encoding, src_primaries, target)?,
     };
-    map_pixels(&mut pixels, &lum, &mapping, &display, coef, &matrix, lum_out, target);
+    let clip = match target {
+        Target::Srgb => GamutClip::TowardGrey(lum_out),
+        Target::Native if pcond_matscan => GamutClip::PcondGreypoint,
+        Target::Native => GamutClip::None,
+    };
+    map_pixels(&mut pixels, &lum, &mapping, &display, coef, &matrix, clip);
     timings.map = Some(ms_since(t));
     let stats = stats.unwrap_or_else(|| census::stats(&mut lum));
     drop(lum);
@@ -699,12 +717,22 @@ pub fn output_space(
     Ok((m, dest, y.map(to_f32)))
 }
 
+/// How [`map_pixels`] brings output colours into the display's gamut.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GamutClip {
+    /// Not at all: floating-point outputs keep values above 1 and below 0.
+    None,
+    /// [`display::clip_toward_grey`] with these output luminance weights (sRGB files).
+    TowardGrey([f32; 3]),
+    /// pcond's `clipgamut` toward its `greypoint` ([`display::clip_like_pcond`]).
+    PcondGreypoint,
+}
+
 /// Map every pixel: luminance to display luminance, display-relative value
-/// (DESIGN §1.10), colour conversion and, for sRGB targets, gamut clipping.
-/// One pass over the picture, rows in parallel, no allocation. `lum` is the
-/// per-pixel luminance ([`crate::census::luminances`]), `coef` the
-/// [`luminance_coefficients`], and `m`, `lum_out` come from [`output_space`].
-#[allow(clippy::too_many_arguments, reason = "one fused pass over the picture's own parts")]
+/// (DESIGN §1.10), colour conversion and gamut clipping. One pass over the
+/// picture, rows in parallel, no allocation. `lum` is the per-pixel
+/// luminance ([`crate::census::luminances`]), `coef` the
+/// [`luminance_coefficients`], and `m` comes from [`output_space`].
 pub fn map_pixels(
     pixels: &mut Array3<f32>,
     lum: &[f32],
@@ -712,8 +740,7 @@ pub fn map_pixels(
     display: &DisplayRange,
     coef: [f64; 3],
     m: &Mat3,
-    lum_out: [f32; 3],
-    target: Target,
+    clip: GamutClip,
 ) {
     let (ld_min, ld_max) = (display.ld_min(), display.ld_max());
     let w = pixels.dim().1;
@@ -743,8 +770,10 @@ pub fn map_pixels(
                 for (i, oi) in o.iter_mut().enumerate() {
                     *oi = mf[i][0] * c[0] + mf[i][1] * c[1] + mf[i][2] * c[2];
                 }
-                if target == Target::Srgb {
-                    o = display::clip_toward_grey(o, lum_out);
+                match clip {
+                    GamutClip::None => {}
+                    GamutClip::TowardGrey(lum_out) => o = display::clip_toward_grey(o, lum_out),
+                    GamutClip::PcondGreypoint => o = display::clip_like_pcond(o),
                 }
                 for (i, oi) in o.iter().enumerate() {
                     px[i] = if oi.is_finite() { *oi } else { 0.0 };
