@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Regenerate the measured table of docs/pcond-compat.md: renders (or reuses) the
-# scenes, builds vismatch, compares its --map with pcond -x for each option pair,
-# and replaces the text between the TABLE markers.
+# Regenerate the measured tables of docs/pcond-compat.md: renders (or reuses) the
+# scenes, measures the paper mode's mapping against pcond -x and pcond's own
+# sampling floor (compare_mapping.py), then runs the conformance test against the
+# real pcond with VISMATCH_UPDATE_COMPAT_DOC=1, which writes its tables itself.
 #
 #   tests/scenes/update-compat-doc.sh
 set -euo pipefail
@@ -10,7 +11,8 @@ repo=$(cd "$here/../.." && pwd)
 venv=${VISMATCH_VENV:-$repo/.venv}
 mapfile -t pics < <("$here/render.sh")
 (cd "$repo" && cargo build --release --quiet)
-export PATH="$venv/lib/python3.11/site-packages/pyradiance/bin:$PATH"
+bin=$("$venv/bin/python" -c "import os, pyradiance; print(os.path.join(os.path.dirname(pyradiance.__file__), 'bin'))")
+export PATH="$bin:$PATH" VISMATCH_RADIANCE_BIN="$bin"
 export VISMATCH_BIN="$repo/target/release/vismatch"
 table=$(python3 "$here/compare_mapping.py" \
 	--pair "::--contrast linear" \
@@ -18,19 +20,18 @@ table=$(python3 "$here/compare_mapping.py" \
 	--pair "-s::--contrast human" \
 	--pair "-s::--contrast human --compat pcond" \
 	"${pics[@]}")
-human=$(python3 "$here/compare_mapping.py" --b vismatch-pcond \
-	--pair="-h::-h" --pair="-v::-v" --pair="-a::-a" --pair="-c::-c" "${pics[@]}")
-pictures=$(python3 "$here/compare_pictures.py" --pair=-h --pair=-v --pair=-a --pair=-c "${pics[@]}")
+sampling=$(python3 "$here/compare_mapping.py" --b pcond-flipped --pair="::" --pair="-s::-s" "${pics[@]}")
 doc="$repo/docs/pcond-compat.md"
-python3 - "$doc" "$table" "$human" "$pictures" <<'PY'
+python3 - "$doc" "$table" "$sampling" <<'PY'
 import sys
 path = sys.argv[1]
 text = open(path).read()
-for key, table in zip(["TABLE", "HUMAN TABLE", "PICTURE TABLE"], sys.argv[2:]):
+for key, table in zip(["TABLE", "SAMPLING TABLE"], sys.argv[2:]):
     a, b = f"<!-- {key} START -->", f"<!-- {key} END -->"
     head, rest = text.split(a, 1)
     _, tail = rest.split(b, 1)
     text = head + a + "\n" + table.strip() + "\n" + b + tail
 open(path, "w").write(text)
 PY
+(cd "$repo" && VISMATCH_UPDATE_COMPAT_DOC=1 cargo test --release --quiet --test conformance)
 echo "updated $doc" >&2
