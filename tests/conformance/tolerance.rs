@@ -44,18 +44,18 @@ pub(crate) const DEFAULT: Tolerance = Tolerance {
     why: "",
 };
 
-/// pcond extrapolates at the picture's edges where vismatch clamps: its veil interpolation
-/// (`addveil`) and its acuity pyramid (`ascanval`) let the bilinear weights leave [0, 1]
-/// within half a foveal cell (veil) or half a pyramid cell (acuity) of the edge. Measured:
-/// every radcompare value above 0.2 lies within [`crate::measure::BORDER_BAND`] pixels of an
-/// edge (the max inside is ≤ 0.071 in every case); the overall max then reaches 0.34 (veil,
-/// office-dim4 `-h`) to 1.96 (acuity, a street lamp at the top edge of tiny-sources).
+/// pcond's acuity pyramid (`ascanval`) differs from vismatch's at the picture's edges: it
+/// drops an odd last row or column at each level and extrapolates the bilinear interpolation
+/// within half a pyramid cell of the edge, where vismatch clamps (vismatch's pcond mode does
+/// reproduce pcond's veil extrapolation, `addveil`). Measured: every radcompare value above
+/// 0.2 lies within [`crate::measure::BORDER_BAND`] pixels of an edge (the max inside is
+/// ≤ 0.071 in every case); the overall max reaches 0.34 (office-dim4 `-h`) to 1.96 (a street
+/// lamp at the top edge of tiny-sources, `-a`).
 const EDGE: Tolerance = Tolerance { rad_max_border: Some(2.0), ..DEFAULT };
 
 /// Cases with their own bounds: (scene, options, tolerance).
 pub(crate) const EXCEPTIONS: &[(&str, &str, Tolerance)] = &[
-    ("lamps", "-h", Tolerance { why: "veil extrapolated at the edges by pcond (lamps at the top corners); measured overall max 0.203", ..EDGE }),
-    ("office-dim4", "-h", Tolerance { why: "veil and acuity extrapolated at the edges by pcond; measured overall max 0.340", ..EDGE }),
+    ("office-dim4", "-h", Tolerance { why: "acuity pyramid extrapolated at the edges by pcond (-h includes -a in this scotopic scene); measured overall max 0.344", ..EDGE }),
     ("office-dim4", "-a", Tolerance { why: "acuity pyramid extrapolated at the edges by pcond; measured overall max 0.910", ..EDGE }),
     ("panel", "-a", Tolerance { why: "acuity pyramid extrapolated at the edges by pcond; measured overall max 0.589", ..EDGE }),
     (
@@ -65,15 +65,6 @@ pub(crate) const EXCEPTIONS: &[(&str, &str, Tolerance)] = &[
             duv_max: 0.04,
             why: "acuity pyramid extrapolated at the edges by pcond around two street lamps on the top edge; measured overall max 1.957, Δu'v' 0.032",
             ..EDGE
-        },
-    ),
-    (
-        "tiny-sources",
-        "-v",
-        Tolerance {
-            dlog_p99: 0.008,
-            why: "veil extrapolated at the edges by pcond: the veil dominates this dark scene, so the edge band (4% of the pixels within half a foveal cell) reaches the 99th percentile; measured 0.0062",
-            ..DEFAULT
         },
     ),
 ];

@@ -15,7 +15,33 @@ struct Tap {
     t: f64,
 }
 
+/// What the interpolation does beyond the outermost foveal sample centres.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum VeilEdges {
+    /// The edge samples' values hold: the veil stays within the range of its samples.
+    #[default]
+    Clamp,
+    /// `pcond`'s `addveil`: the nearest pair of samples is extrapolated linearly (its index is
+    /// the position truncated toward zero, kept below the last sample), out to half a sample
+    /// beyond the outer centres. Only for reproducing pcond.
+    Extrapolate,
+}
+
 impl Tap {
+    /// [`Tap::new`] or pcond's extrapolating rule.
+    fn with_edges(k: usize, len: usize, samples: usize, edges: VeilEdges) -> Self {
+        match edges {
+            VeilEdges::Clamp => Self::new(k, len, samples),
+            VeilEdges::Extrapolate if samples >= 2 => {
+                let pos = (k as f64 + 0.5) / len as f64 * samples as f64 - 0.5;
+                // C's double-to-int conversion truncates toward zero; pos > -0.5 here.
+                let lo = floor_index(pos.max(0.0)).min(samples - 2);
+                Self { lo, hi: lo + 1, t: pos - lo as f64 }
+            }
+            VeilEdges::Extrapolate => Self::new(k, len, samples),
+        }
+    }
+
     /// Pixel `k` of `len` against `samples` centres at (s + 0.5)/samples of the picture, clamped
     /// to the outermost centres.
     fn new(k: usize, len: usize, samples: usize) -> Self {
@@ -56,6 +82,21 @@ pub fn apply_to_picture(
     fh: usize,
     params: &VeilParams,
 ) -> Result<(), GlareError> {
+    apply_to_picture_with(pixels, veil, fw, fh, params, VeilEdges::Clamp)
+}
+
+/// [`apply_to_picture`] with the rule beyond the outermost sample centres chosen.
+///
+/// # Errors
+/// As [`apply_to_picture`].
+pub fn apply_to_picture_with(
+    pixels: &mut Array3<f32>,
+    veil: &[[f32; 3]],
+    fw: usize,
+    fh: usize,
+    params: &VeilParams,
+    edges: VeilEdges,
+) -> Result<(), GlareError> {
     params.validate()?;
     if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(veil.len()) {
         return Err(GlareError::GridMismatch { fw, fh, samples: veil.len() });
@@ -64,10 +105,10 @@ pub fn apply_to_picture(
     if channels != 3 {
         return Err(GlareError::ChannelCount { channels });
     }
-    let columns: Vec<Tap> = (0..cols).map(|x| Tap::new(x, cols, fw)).collect();
+    let columns: Vec<Tap> = (0..cols).map(|x| Tap::with_edges(x, cols, fw, edges)).collect();
     let direct = params.direct_fraction;
     pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, row)| {
-        add_row(row, Tap::new(y, rows, fh), &columns, veil, fw, direct);
+        add_row(row, Tap::with_edges(y, rows, fh, edges), &columns, veil, fw, direct);
     });
     Ok(())
 }
@@ -96,6 +137,17 @@ fn add_row(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pcond_taps_extrapolate_half_a_sample_beyond_the_edges() {
+        // 8 pixels over 2 samples: pixel 0 sits at position -0.25, pixel 7 at 1.25.
+        let t0 = Tap::with_edges(0, 8, 2, VeilEdges::Extrapolate);
+        assert_eq!((t0.lo, t0.hi, t0.t), (0, 1, -0.25), "left of the first centre");
+        let t7 = Tap::with_edges(7, 8, 2, VeilEdges::Extrapolate);
+        assert_eq!((t7.lo, t7.hi, t7.t), (0, 1, 1.25), "right of the last centre");
+        let inside = Tap::with_edges(3, 8, 2, VeilEdges::Extrapolate);
+        assert_eq!(inside, Tap::new(3, 8, 2), "between centres both rules agree");
+    }
 
     #[test]
     fn taps_hit_centres_and_clamp() {

@@ -58,7 +58,7 @@ mod error;
 mod params;
 mod sum;
 
-pub use apply::apply_to_picture;
+pub use apply::{apply_to_picture, apply_to_picture_with, VeilEdges};
 pub use error::GlareError;
 pub use params::{VeilParams, VeilWeight, MIN_SEPARATION};
 pub use sum::{adapt, veil};

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use std::time::Instant;
 use vismatch_acuity::LevelRule;
 use vismatch_color::{Mesopic, ScotopicModel};
-use vismatch_glare::{VeilParams, VeilWeight};
+use vismatch_glare::{VeilEdges, VeilParams, VeilWeight};
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
     HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
@@ -287,7 +287,18 @@ pub fn run(
         let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
         let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
         fovea.set_colors(&adapted, coef);
-        vismatch_glare::apply_to_picture(&mut pixels, &veil, fovea.width, fovea.height, &params)?;
+        let edges = match config.compat {
+            Compat::Paper => VeilEdges::Clamp,
+            Compat::Pcond => VeilEdges::Extrapolate,
+        };
+        vismatch_glare::apply_to_picture_with(
+            &mut pixels,
+            &veil,
+            fovea.width,
+            fovea.height,
+            &params,
+            edges,
+        )?;
         if config.compat == Compat::Pcond {
             // pcond recomputes its histogram after the veil with fresh point samples of the
             // picture as read, continuing its random stream (`compveil` → `comphist`).
