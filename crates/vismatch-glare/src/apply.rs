@@ -140,11 +140,11 @@ mod tests {
 
     #[test]
     fn pcond_taps_extrapolate_half_a_sample_beyond_the_edges() {
-        // 8 pixels over 2 samples: pixel 0 sits at position -0.25, pixel 7 at 1.25.
+        // 8 pixels over 2 samples: pixel 0 sits at position -0.375, pixel 7 at 1.375.
         let t0 = Tap::with_edges(0, 8, 2, VeilEdges::Extrapolate);
-        assert_eq!((t0.lo, t0.hi, t0.t), (0, 1, -0.25), "left of the first centre");
+        assert_eq!((t0.lo, t0.hi, t0.t), (0, 1, -0.375), "left of the first centre");
         let t7 = Tap::with_edges(7, 8, 2, VeilEdges::Extrapolate);
-        assert_eq!((t7.lo, t7.hi, t7.t), (0, 1, 1.25), "right of the last centre");
+        assert_eq!((t7.lo, t7.hi, t7.t), (0, 1, 1.375), "right of the last centre");
         let inside = Tap::with_edges(3, 8, 2, VeilEdges::Extrapolate);
         assert_eq!(inside, Tap::new(3, 8, 2), "between centres both rules agree");
     }
