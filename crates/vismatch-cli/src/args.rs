@@ -68,6 +68,11 @@ pub(crate) struct LowArgs {
     /// Exact veil weights cos θ/θ² instead of the paper's eq 10 (slower).
     #[arg(long)]
     pub(crate) veil_exact: bool,
+    /// Veil sum accuracy: group sources whose angular radius is under this fraction of their
+    /// distance (0 < R < 1; smaller is slower and closer), or 0 to sum every pair. Default:
+    /// 0.15, or every pair with --compat pcond.
+    #[arg(long, value_name = "R")]
+    pub(crate) veil_opening: Option<f64>,
     /// Loss of acuity in the dark (paper §5.3).
     #[arg(long, value_enum, default_value = "auto")]
     pub(crate) acuity: EffectArg,
@@ -187,6 +192,7 @@ impl LowArgs {
             bins: self.bins,
             veil: self.veil.effect(),
             veil_exact: self.veil_exact,
+            veil_opening: self.veil_opening,
             acuity: self.acuity.effect(),
             color: self.color.effect(),
             ..Config::default()

@@ -33,6 +33,12 @@ pub enum GlareError {
         /// The direction's length (NaN when a component is not finite).
         length: f64,
     },
+    /// The opening ratio of [`crate::VeilSum::Tree`] is not in (0, 1).
+    #[error("invalid veil tree opening ratio {value} (expected 0 < opening < 1)")]
+    InvalidOpening {
+        /// The rejected value.
+        value: f64,
+    },
     /// A sample colour channel that is NaN or infinite.
     #[error("invalid colour at sample {index}, channel {channel}: {value} (expected finite)")]
     InvalidColor {

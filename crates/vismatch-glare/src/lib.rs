@@ -13,6 +13,9 @@
 //!    [`VeilParams::PAPER`] (or [`VeilParams::PCOND`] to match `pcond`).
 //! 2. [`adapt`] gives the adaptation colours of the foveal samples for the histogram (eq 12).
 //! 3. [`apply_to_picture`] adds the veil to the full-resolution picture (eq 11).
+//! 4. For large grids (a 180° fisheye has 32 400 samples, a 360° panorama 64 800), [`veil_with`]
+//!    and [`VeilSum::Tree`] group distant sources: O(n log n) instead of O(n²), with a stated
+//!    error bound; [`veil`] is the direct sum, the reference.
 //!
 //! ```
 //! use glam::DVec3;
@@ -57,8 +60,10 @@ mod apply;
 mod error;
 mod params;
 mod sum;
+mod tree;
 
 pub use apply::{apply_to_picture, apply_to_picture_with, VeilEdges};
 pub use error::GlareError;
 pub use params::{VeilParams, VeilWeight, MIN_SEPARATION};
 pub use sum::{adapt, veil};
+pub use tree::{veil_with, VeilSum};

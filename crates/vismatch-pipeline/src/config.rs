@@ -99,6 +99,11 @@ pub struct Config {
     /// approximation cos θ/(2 − 2 cos θ), which the paper and pcond use and
     /// which is within 1% of exact up to 19.7° but twice as fast.
     pub veil_exact: bool,
+    /// How the veil sum (eq 9) is evaluated: `Some(0.0)` every pair (O(n²)); `Some(r)`,
+    /// 0 < r < 1, hierarchical grouping with opening ratio r (`vismatch_glare::VeilSum::Tree`);
+    /// `None`, the mode's default: [`DEFAULT_VEIL_OPENING`] in the paper mode, every pair in
+    /// the pcond mode (which reproduces pcond's numbers).
+    pub veil_opening: Option<f64>,
     /// Loss of acuity (§5.3, eq 15).
     pub acuity: Effect,
     /// Mesopic colour loss (§5.2, eq 13).
@@ -113,6 +118,11 @@ pub struct Config {
     /// Output primaries for floating-point outputs (pcond `-p`); `None`: the picture's.
     pub output_primaries: Option<vismatch_io::Primaries>,
 }
+
+/// The paper mode's veil opening ratio: the veil map within 1.1% of the direct sum on a
+/// 180° fisheye and a 360°×180° panorama (0.6% typical), at a tenth of its time there
+/// (docs/accuracy-vs-time.md).
+pub const DEFAULT_VEIL_OPENING: f64 = 0.15;
 
 impl Default for Config {
     fn default() -> Self {
@@ -131,6 +141,7 @@ impl Default for Config {
             tolerance: 0.025,
             veil: Effect::Auto,
             veil_exact: false,
+            veil_opening: None,
             acuity: Effect::Auto,
             color: Effect::Auto,
             center_weighted: false,
@@ -178,6 +189,11 @@ impl Config {
             && self.display_range <= MAX_DISPLAY_RANGE)
         {
             return bad("display range", self.display_range, "1 < range <= 1e8");
+        }
+        if let Some(r) = self.veil_opening {
+            if !(r == 0.0 || (r > 0.0 && r < 1.0)) {
+                return bad("veil opening ratio", r, "0 (every pair) or 0 < ratio < 1");
+            }
         }
         if let Some(k) = self.luminance_scale {
             if !(k.is_finite() && k > 0.0) {

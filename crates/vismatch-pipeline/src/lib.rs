@@ -41,7 +41,7 @@ pub mod points;
 pub mod report;
 pub mod view;
 
-pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations};
+pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING};
 pub use operator::{
     luminance_coefficients, map_pixels, output_space, run, GamutClip, Mapping, PipelineError,
     Rendered, RunOptions, Target, WHITE_EFFICACY,

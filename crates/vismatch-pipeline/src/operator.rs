@@ -3,7 +3,7 @@
 //! fused per-pixel pass that maps luminance, converts colour and clips gamut.
 
 use crate::census::{self, Census};
-use crate::config::{Compat, Config, ConfigError, Contrast};
+use crate::config::{Compat, Config, ConfigError, Contrast, DEFAULT_VEIL_OPENING};
 use crate::display::{self, ColorError, Mat3, IDENTITY};
 use crate::effects::{self, SceneFacts};
 use crate::fovea::{foveal_size, FoveaFilter, FoveaRule, FovealImage};
@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use std::time::Instant;
 use vismatch_acuity::LevelRule;
 use vismatch_color::{Mesopic, ScotopicModel};
-use vismatch_glare::{VeilEdges, VeilParams, VeilWeight};
+use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
     HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
@@ -284,7 +284,12 @@ pub fn run(
         };
         params.weight = if config.veil_exact { VeilWeight::Exact } else { VeilWeight::Paper };
         let colors = fovea.colors();
-        let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
+        let sum = match (config.veil_opening, config.compat) {
+            (Some(r), _) if r > 0.0 => VeilSum::Tree { opening: r },
+            (Some(_), _) | (None, Compat::Pcond) => VeilSum::Direct,
+            (None, Compat::Paper) => VeilSum::Tree { opening: DEFAULT_VEIL_OPENING },
+        };
+        let veil = vismatch_glare::veil_with(&fovea.direction, &colors, &params, sum)?;
         let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
         fovea.set_colors(&adapted, coef);
         let edges = match config.compat {

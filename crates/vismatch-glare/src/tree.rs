@@ -1,0 +1,356 @@
+//! The veil sum (eq 9) by hierarchical grouping of distant sources, O(n log n).
+//!
+//! The sources are sorted into a k-d tree over their unit directions. Seen from a receiver, a
+//! group whose angular radius α is small against its distance θ (α < `opening` · θ) and that
+//! is not wholly beyond 90° counts as one source: Σ_j w(cos θ_j) ≈ n · w(r · m̄), with m̄ the
+//! mean of the members' unit vectors (not normalised), so r · m̄ is the exact mean of their
+//! cos θ_j and the first-order error cancels; each colour channel uses its own
+//! colour-weighted mean direction the same way. Groups beyond 90° are skipped whole; near
+//! groups are opened down to leaves, which are summed directly.
+//!
+//! **Error bound.** The remainder is ½ w″ · Var(cos θ_j) per group. For w ∝ 1/θ² (both
+//! weights, up to the cos θ factor) and members within α of the centre, the relative error of
+//! one group's term is at most ≈ 4 (α/θ)² ≤ 4 · opening² (for the default 0.1: 4 %), and the
+//! veil, a ratio of two such sums of positive terms, is off by at most about twice that. This
+//! is the worst case (every group at the limit, its members at its rim along the gradient;
+//! a group straddling 90° is the exception, where w has a kink, but w is continuous and 0
+//! there, so such a far group's whole term is tiny against the near sources');
+//! the measured errors are far smaller (docs/accuracy-vs-time.md; the tests below check the
+//! bound on random scenes).
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::sum::{to_f32, Sources};
+use crate::{GlareError, VeilParams, VeilWeight};
+
+/// Sources per leaf: summed directly, as in [`crate::veil`].
+const LEAF: usize = 16;
+
+/// Deepest tree built: median splits of ≤ 2⁴⁰ sources into leaves of [`LEAF`].
+const MAX_DEPTH: usize = 40;
+
+/// How the veil sum of eq 9 is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VeilSum {
+    /// Every pair, O(n²): the reference.
+    Direct,
+    /// Hierarchical grouping of distant sources (this module), O(n log n), with the opening
+    /// ratio (group radius over distance) in (0, 1); smaller is more accurate and slower.
+    Tree {
+        /// Largest group radius / distance at which a group counts as one source.
+        opening: f64,
+    },
+}
+
+impl VeilSum {
+    /// The accelerated sum at its default opening ratio, 0.1 (bound ≈ 8 % on the veil, measured
+    /// ≤ 0.1 % on the test scenes; see the module notes).
+    pub const TREE: VeilSum = VeilSum::Tree { opening: 0.1 };
+}
+
+/// A node of the tree: sources `start..end` (in tree order) and their aggregate.
+struct Node {
+    start: usize,
+    end: usize,
+    /// Children (indices into the node list), or `None` for a leaf.
+    children: Option<(usize, usize)>,
+    /// Number of sources.
+    count: f64,
+    /// Mean of the members' unit directions (not normalised): r · mean = mean cos θ.
+    mean: DVec3,
+    /// Per channel: total colour and colour-weighted mean direction.
+    total: [f64; 3],
+    mean_c: [DVec3; 3],
+    /// Accept as one source when r · centre < `cos_open` (θ > α / opening).
+    cos_open: f64,
+    /// Skip when r · centre ≤ −`sin_alpha` (every member at or beyond 90°).
+    sin_alpha: f64,
+    /// Unit centre direction.
+    centre: DVec3,
+}
+
+struct Tree {
+    nodes: Vec<Node>,
+    /// Source indices (into [`Sources`]) in tree order.
+    order: Vec<usize>,
+    dirs: Vec<DVec3>,
+    rgb: Vec<[f64; 3]>,
+}
+
+impl Tree {
+    fn build(src: &Sources, opening: f64) -> Self {
+        let n = src.index.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        let all: Vec<DVec3> = (0..n).map(|k| DVec3::new(src.x[k], src.y[k], src.z[k])).collect();
+        let mut nodes = Vec::new();
+        if n > 0 {
+            split(&mut nodes, &mut order, &all, 0, n);
+        }
+        let dirs: Vec<DVec3> = order.iter().map(|&k| all[k]).collect();
+        let rgb: Vec<[f64; 3]> =
+            order.iter().map(|&k| [src.rgb[0][k], src.rgb[1][k], src.rgb[2][k]]).collect();
+        for node in &mut nodes {
+            aggregate(node, &dirs, &rgb, opening);
+        }
+        Self { nodes, order, dirs, rgb }
+    }
+
+    /// Σ w, Σ w·R, Σ w·G, Σ w·B seen from `r`, leaving out the source at tree position `skip`.
+    fn sums(&self, r: DVec3, skip: usize, weight: VeilWeight) -> [f64; 4] {
+        let mut acc = [0.0f64; 4];
+        // Depth-first with a fixed stack (no allocation per receiver): each pop pushes at most
+        // two children, so the stack never holds more than the tree's depth plus one.
+        let mut stack = [0usize; MAX_DEPTH + 2];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top]];
+            let c = r.dot(node.centre);
+            if c <= -node.sin_alpha {
+                continue; // every member at or beyond 90°
+            }
+            // A far group counts as one source, also when it straddles 90°: w is continuous
+            // and zero there, so such a group's term is tiny and its error smaller still.
+            let contains = (node.start..node.end).contains(&skip);
+            if !contains && c < node.cos_open {
+                acc[0] += node.count * weight.weight(r.dot(node.mean));
+                for ch in 0..3 {
+                    if node.total[ch] > 0.0 {
+                        acc[ch + 1] += node.total[ch] * weight.weight(r.dot(node.mean_c[ch]));
+                    }
+                }
+                continue;
+            }
+            match node.children {
+                Some((a, b)) => {
+                    stack[top] = b;
+                    stack[top + 1] = a;
+                    top += 2;
+                }
+                None => {
+                    for j in node.start..node.end {
+                        if j == skip {
+                            continue;
+                        }
+                        let w = weight.weight(r.dot(self.dirs[j]));
+                        acc[0] += w;
+                        for ch in 0..3 {
+                            acc[ch + 1] += w * self.rgb[j][ch];
+                        }
+                    }
+                }
+            }
+        }
+        acc
+    }
+}
+
+/// Recursively splits `order[start..end]` at the median of its widest axis; returns the node.
+fn split(
+    nodes: &mut Vec<Node>,
+    order: &mut [usize],
+    dirs: &[DVec3],
+    start: usize,
+    end: usize,
+) -> usize {
+    let id = nodes.len();
+    nodes.push(Node {
+        start,
+        end,
+        children: None,
+        count: 0.0,
+        mean: DVec3::ZERO,
+        total: [0.0; 3],
+        mean_c: [DVec3::ZERO; 3],
+        cos_open: -1.0,
+        sin_alpha: 1.0,
+        centre: DVec3::Z,
+    });
+    if end - start <= LEAF {
+        return id;
+    }
+    let slice = &mut order[start..end];
+    let (lo, hi) = slice
+        .iter()
+        .fold((DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)), |(lo, hi), &k| {
+            (lo.min(dirs[k]), hi.max(dirs[k]))
+        });
+    let extent = hi - lo;
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    let mid = slice.len() / 2;
+    // Ties broken by index, so the tree depends only on the input.
+    slice.select_nth_unstable_by(mid, |&a, &b| {
+        dirs[a][axis].total_cmp(&dirs[b][axis]).then(a.cmp(&b))
+    });
+    let a = split(nodes, order, dirs, start, start + mid);
+    let b = split(nodes, order, dirs, start + mid, end);
+    nodes[id].children = Some((a, b));
+    id
+}
+
+/// Fills a node's aggregate from its members (in tree order).
+fn aggregate(node: &mut Node, dirs: &[DVec3], rgb: &[[f64; 3]], opening: f64) {
+    let members = node.start..node.end;
+    let count = members.len() as f64;
+    let sum: DVec3 = dirs[members.clone()].iter().copied().sum();
+    node.count = count;
+    node.mean = sum / count;
+    for ch in 0..3 {
+        let total: f64 = rgb[members.clone()].iter().map(|c| c[ch]).sum();
+        let weighted: DVec3 =
+            dirs[members.clone()].iter().zip(&rgb[members.clone()]).map(|(d, c)| *d * c[ch]).sum();
+        node.total[ch] = total;
+        node.mean_c[ch] = if total > 0.0 { weighted / total } else { node.mean };
+    }
+    node.centre = sum.try_normalize().unwrap_or(DVec3::Z);
+    // Angular radius: the widest member from the centre (acos guarded to [−1, 1]).
+    let min_cos = dirs[members].iter().map(|d| d.dot(node.centre)).fold(1.0f64, f64::min);
+    let alpha = min_cos.clamp(-1.0, 1.0).acos();
+    node.sin_alpha = if alpha >= std::f64::consts::FRAC_PI_2 { 1.0 } else { alpha.sin() };
+    let open_angle = alpha / opening;
+    node.cos_open = if open_angle >= std::f64::consts::PI { -1.0 } else { open_angle.cos() };
+}
+
+/// The veiling luminance at every sample (eq 9), evaluated as `sum` says; see [`crate::veil`]
+/// for the meaning of the arguments, which is the same.
+///
+/// # Errors
+/// As [`crate::veil`], and [`GlareError::InvalidOpening`] for an opening ratio outside (0, 1).
+pub fn veil_with(
+    directions: &[Option<DVec3>],
+    colors: &[[f32; 3]],
+    params: &VeilParams,
+    sum: VeilSum,
+) -> Result<Vec<[f32; 3]>, GlareError> {
+    let opening = match sum {
+        VeilSum::Direct => return crate::veil(directions, colors, params),
+        VeilSum::Tree { opening } => opening,
+    };
+    if !(opening > 0.0 && opening < 1.0) {
+        return Err(GlareError::InvalidOpening { value: opening });
+    }
+    params.validate()?;
+    if directions.len() != colors.len() {
+        return Err(GlareError::LengthMismatch {
+            what: "directions against colours",
+            left: directions.len(),
+            right: colors.len(),
+        });
+    }
+    let src = Sources::new(directions, colors)?;
+    let tree = Tree::build(&src, opening);
+    // Tree position of each source.
+    let mut position = vec![0usize; tree.order.len()];
+    for (p, &k) in tree.order.iter().enumerate() {
+        position[k] = p;
+    }
+    let (weight, fraction) = (params.weight, params.veil_fraction);
+    let received: Vec<[f32; 3]> = (0..src.index.len())
+        .into_par_iter()
+        .map(|k| {
+            let p = position[k];
+            let s = tree.sums(tree.dirs[p], p, weight);
+            if !(s[0] > 0.0 && s[0].is_finite()) {
+                return [0.0; 3];
+            }
+            let scale = fraction / s[0];
+            [1, 2, 3].map(|c| to_f32(s[c] * scale))
+        })
+        .collect();
+    let mut out = vec![[0.0f32; 3]; directions.len()];
+    for (&i, v) in src.index.iter().zip(received) {
+        out[i] = v;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::veil;
+
+    /// A 60×40 perspective-like grid of directions over ±50°×±35°, with a few bright sources.
+    fn scene(seed: u64) -> (Vec<Option<DVec3>>, Vec<[f32; 3]>) {
+        let (w, h) = (60, 40);
+        let mut dirs = Vec::new();
+        let mut colors = Vec::new();
+        let mut s = seed;
+        let mut next = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for j in 0..h {
+            for i in 0..w {
+                let (a, b) = (
+                    ((i as f64 + 0.5) / w as f64 - 0.5) * 1.7,
+                    ((j as f64 + 0.5) / h as f64 - 0.5) * 1.2,
+                );
+                dirs.push(Some(DVec3::new(a.tan(), b.tan(), 1.0).normalize()));
+                let base = 1.0 + 10.0 * next();
+                let lamp = if next() < 0.01 { 1e4 * next() } else { 0.0 };
+                colors.push([to_f32(base + lamp), to_f32(base * 0.8 + lamp), to_f32(base * 0.6)]);
+            }
+        }
+        (dirs, colors)
+    }
+
+    #[test]
+    fn tree_stays_within_its_error_bound_and_far_below_it() {
+        for seed in 1..4 {
+            let (dirs, colors) = scene(seed);
+            let exact = veil(&dirs, &colors, &VeilParams::PAPER).expect("direct");
+            for opening in [0.05, 0.1, 0.2] {
+                let fast = veil_with(&dirs, &colors, &VeilParams::PAPER, VeilSum::Tree { opening })
+                    .expect("tree");
+                let worst = exact
+                    .iter()
+                    .zip(&fast)
+                    .flat_map(|(a, b)| (0..3).map(move |c| ((b[c] - a[c]) / a[c]).abs()))
+                    .fold(0.0f32, f32::max);
+                let bound = 8.0 * opening * opening;
+                assert!(
+                    f64::from(worst) <= bound,
+                    "seed {seed} opening {opening}: {worst} > {bound}"
+                );
+                assert!(
+                    f64::from(worst) <= bound / 4.0,
+                    "seed {seed} opening {opening}: {worst} not far below the bound"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn tree_is_deterministic_and_matches_direct_on_small_inputs() {
+        let (dirs, colors) = scene(7);
+        let a = veil_with(&dirs, &colors, &VeilParams::PCOND, VeilSum::TREE).expect("a");
+        let b = veil_with(&dirs, &colors, &VeilParams::PCOND, VeilSum::TREE).expect("b");
+        assert_eq!(a, b, "same input, same veil");
+        // Fewer sources than a leaf: every pair is summed directly.
+        let d = &dirs[..LEAF];
+        let c = &colors[..LEAF];
+        let direct = veil(d, c, &VeilParams::PCOND).expect("direct");
+        let tree = veil_with(d, c, &VeilParams::PCOND, VeilSum::TREE).expect("tree");
+        for (x, y) in direct.iter().zip(&tree) {
+            for ch in 0..3 {
+                assert!((x[ch] - y[ch]).abs() <= 1e-6 * x[ch].abs(), "{x:?} vs {y:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_opening_is_refused() {
+        let (dirs, colors) = scene(1);
+        for opening in [0.0, 1.0, f64::NAN, -0.5] {
+            let r = veil_with(&dirs, &colors, &VeilParams::PAPER, VeilSum::Tree { opening });
+            assert!(matches!(r, Err(GlareError::InvalidOpening { .. })), "opening {opening}");
+        }
+    }
+}
