@@ -13,8 +13,8 @@ use vismatch::io::{
     WriteOptions,
 };
 use vismatch::pipeline::{
-    census, fovea::FovealImage, luminance_coefficients, map_pixels, output_space, Config,
-    GamutClip, Mapping, Target, View, ViewOptions,
+    census, fovea::FovealImage, luminance_coefficients, lut::PixelScale, map_pixels, output_space,
+    Config, GamutClip, Mapping, Target, View, ViewOptions,
 };
 
 const W: usize = 4096;
@@ -110,9 +110,10 @@ fn stages(c: &mut Criterion) {
                     Target::Srgb => GamutClip::TowardGrey(lum_out),
                     Target::Native => GamutClip::None,
                 };
+                let scale = PixelScale::new(&mapping, &display, coef.iter().sum(), false);
                 b.iter_batched(
                     || pixels.clone(),
-                    |mut p| map_pixels(&mut p, &lum, &mapping, &display, coef, &m, clip),
+                    |mut p| map_pixels(&mut p, &lum, &scale, &m, clip),
                     criterion::BatchSize::LargeInput,
                 )
             },

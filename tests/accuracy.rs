@@ -47,3 +47,20 @@ fn grouped_veil_sum_matches_every_pair_to_one_code_value() {
     // values and 2 anywhere; the grouped sum keeps to 1 everywhere.
     assert!(worst <= 1, "largest difference {worst} code values");
 }
+
+#[test]
+fn tabulated_mapping_matches_the_exact_one_to_one_code_value() {
+    let dir = tempfile::tempdir().expect("dir");
+    let input = "tests/data/valid/sunny-office.hdr";
+    let run = |extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        vismatch().args([input, "-o"]).arg(&out).args(extra).assert().success();
+        codes(&out)
+    };
+    let (exact, table) = (run(&["--map-exact"], "exact.png"), run(&[], "table.png"));
+    let worst = exact.iter().zip(&table).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
+    let differing = exact.iter().zip(&table).filter(|(a, b)| a != b).count();
+    assert!(worst <= 1, "largest difference {worst} code values");
+    // A 1e-5 relative error moves a value across a rounding boundary only rarely.
+    assert!(differing * 1000 <= exact.len(), "{differing} of {} values differ", exact.len());
+}

@@ -73,6 +73,10 @@ pub(crate) struct LowArgs {
     /// 0.15, or every pair with --compat pcond.
     #[arg(long, value_name = "R")]
     pub(crate) veil_opening: Option<f64>,
+    /// Evaluate every pixel's tone mapping exactly instead of from a table (slower; the table's
+    /// relative error is about 1e-5).
+    #[arg(long)]
+    pub(crate) map_exact: bool,
     /// Loss of acuity in the dark (paper §5.3).
     #[arg(long, value_enum, default_value = "auto")]
     pub(crate) acuity: EffectArg,
@@ -193,6 +197,7 @@ impl LowArgs {
             veil: self.veil.effect(),
             veil_exact: self.veil_exact,
             veil_opening: self.veil_opening,
+            map_exact: self.map_exact,
             acuity: self.acuity.effect(),
             color: self.color.effect(),
             ..Config::default()

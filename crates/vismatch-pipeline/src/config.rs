@@ -104,6 +104,9 @@ pub struct Config {
     /// `None`, the mode's default: [`DEFAULT_VEIL_OPENING`] in the paper mode, every pair in
     /// the pcond mode (which reproduces pcond's numbers).
     pub veil_opening: Option<f64>,
+    /// Evaluate each pixel's tone-mapping multiplier exactly (a logarithm and an exponential
+    /// per pixel) instead of from the table of [`crate::lut`] (relative error ≈ 10⁻⁵).
+    pub map_exact: bool,
     /// Loss of acuity (§5.3, eq 15).
     pub acuity: Effect,
     /// Mesopic colour loss (§5.2, eq 13).
@@ -142,6 +145,7 @@ impl Default for Config {
             veil: Effect::Auto,
             veil_exact: false,
             veil_opening: None,
+            map_exact: false,
             acuity: Effect::Auto,
             color: Effect::Auto,
             center_weighted: false,

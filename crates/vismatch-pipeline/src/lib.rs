@@ -35,6 +35,7 @@ pub mod config;
 pub mod display;
 pub mod effects;
 pub mod fovea;
+pub mod lut;
 mod num;
 mod operator;
 pub mod points;

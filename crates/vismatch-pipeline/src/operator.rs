@@ -7,6 +7,7 @@ use crate::config::{Compat, Config, ConfigError, Contrast, DEFAULT_VEIL_OPENING}
 use crate::display::{self, ColorError, Mat3, IDENTITY};
 use crate::effects::{self, SceneFacts};
 use crate::fovea::{foveal_size, FoveaFilter, FoveaRule, FovealImage};
+use crate::lut::PixelScale;
 use crate::num::{floor_index, to_f32};
 use crate::points::{PcondPointSampler, PCOND_POINTS_PER_FOVEAL_SAMPLE};
 use crate::report::{
@@ -424,7 +425,8 @@ pub fn run(
         Target::Native if pcond_matscan => GamutClip::PcondGreypoint,
         Target::Native => GamutClip::None,
     };
-    map_pixels(&mut pixels, &lum, &mapping, &display, coef, &matrix, clip);
+    let scale = PixelScale::new(&mapping, &display, coef_norm(coef), config.map_exact);
+    map_pixels(&mut pixels, &lum, &scale, &matrix, clip);
     timings.map = Some(ms_since(t));
     let stats = stats.unwrap_or_else(|| census::stats(&mut lum));
     drop(lum);
@@ -752,35 +754,18 @@ pub enum GamutClip {
 pub fn map_pixels(
     pixels: &mut Array3<f32>,
     lum: &[f32],
-    mapping: &Mapping,
-    display: &DisplayRange,
-    coef: [f64; 3],
+    scale: &PixelScale,
     m: &Mat3,
     clip: GamutClip,
 ) {
-    let (ld_min, ld_max) = (display.ld_min(), display.ld_max());
     let w = pixels.dim().1;
     let mf: [[f32; 3]; 3] = m.map(|r| r.map(to_f32));
-    let k = coef_norm(coef);
     pixels.axis_iter_mut(Axis(0)).into_par_iter().zip(lum.par_chunks(w.max(1))).for_each(
         |(mut row, lrow)| {
             for (mut px, &l) in row.outer_iter_mut().zip(lrow) {
-                let lw = f64::from(l);
-                // Below the histogram's floor the curve gives Ldmin, i.e. black.
-                let mult = if lw <= 0.0 {
-                    0.0
-                } else {
-                    let v = mapping.display_value(lw, ld_min, ld_max);
-                    // Scale the colour so its luminance, in display-relative
-                    // units, is v: pcond's `mapscan`.
-                    let mult = v.max(0.0) * k / lw;
-                    if mult.is_finite() {
-                        mult
-                    } else {
-                        0.0
-                    }
-                };
-                let mult = to_f32(mult);
+                // Scale the colour so its luminance, in display-relative units, is the
+                // mapped value: pcond's `mapscan`.
+                let mult = scale.get(l);
                 let c = [px[0], px[1], px[2]].map(|v| v * mult);
                 let mut o = [0.0f32; 3];
                 for (i, oi) in o.iter_mut().enumerate() {
