@@ -89,7 +89,9 @@ fn gradient_maps_monotonically() {
 #[test]
 fn linear_ceiling_is_scale_invariant() {
     // Scaling the world by k shifts the log histogram; the display picture is the same.
-    let cfg = Config { contrast: Contrast::Linear, ..Config::default() };
+    // (Evaluated exactly: the per-pixel table's entries sit at fixed luminances, so its
+    // ≤ 7e-4 interpolation error does not scale with the picture; tests/accuracy.rs bounds it.)
+    let cfg = Config { contrast: Contrast::Linear, map_exact: true, ..Config::default() };
     let base = window_scene(96, 64, 2.0, 800.0);
     let a = map(base.clone(), &cfg, Target::Native);
     let b = map(base.mapv(|v| v * 37.0), &cfg, Target::Native);

@@ -74,7 +74,7 @@ pub(crate) struct LowArgs {
     #[arg(long, value_name = "R")]
     pub(crate) veil_opening: Option<f64>,
     /// Evaluate every pixel's tone mapping exactly instead of from a table (slower; the table's
-    /// relative error is about 1e-5).
+    /// relative error is below 7e-4).
     #[arg(long)]
     pub(crate) map_exact: bool,
     /// Loss of acuity in the dark (paper §5.3).

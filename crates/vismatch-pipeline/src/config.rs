@@ -105,7 +105,7 @@ pub struct Config {
     /// the pcond mode (which reproduces pcond's numbers).
     pub veil_opening: Option<f64>,
     /// Evaluate each pixel's tone-mapping multiplier exactly (a logarithm and an exponential
-    /// per pixel) instead of from the table of [`crate::lut`] (relative error ≈ 10⁻⁵).
+    /// per pixel) instead of from the table of [`crate::lut`] (relative error ≤ 7·10⁻⁴).
     pub map_exact: bool,
     /// Loss of acuity (§5.3, eq 15).
     pub acuity: Effect,

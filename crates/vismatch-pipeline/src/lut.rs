@@ -1,12 +1,15 @@
 //! The per-pixel multiplier of the map pass (DESIGN §1.10), exactly or from a table.
 //!
 //! Each pixel's colour is scaled by m(Lw) = v(Lw) · k / Lw, v the display-relative value of
-//! its world luminance. Computed exactly that costs a logarithm, an exponential and a search
-//! per pixel. m is smooth in Lw between the histogram's edges, so a table with 2⁸ entries
-//! per octave, indexed by the bits of the pixel's f32 luminance (exponent and top mantissa
-//! bits: no logarithm) and interpolated linearly in Lw within each entry, gives m to a
-//! relative error of about 10⁻⁵ (measured in the tests below), far under an 8-bit step,
-//! for one multiply-add. Hand-written: no crate tabulates a function by float bits.
+//! its world luminance. Computed exactly, v costs a logarithm and an exponential per pixel.
+//! v is continuous and monotonic in Lw, a power law within each histogram bin, so a table
+//! with 2⁸ entries per octave, indexed by the bits of the pixel's f32 luminance (exponent and
+//! top mantissa bits: no logarithm) and interpolated linearly in Lw within each entry, gives v
+//! for one multiply-add, and stays monotonic (interpolating a monotonic function linearly
+//! does). Its error: about 10⁻⁵ relative on a smooth curve, and up to 7·10⁻⁴ where an
+//! entry straddles a bin edge at which the log-log slope jumps by 0.8 (both measured in the
+//! tests below); an 8-bit sRGB step is 4·10⁻³ at white and larger below. Hand-written: no
+//! crate tabulates a function by float bits.
 
 use crate::operator::Mapping;
 use vismatch_histogram::DisplayRange;
@@ -34,7 +37,7 @@ pub enum PixelScale {
     Table(Table),
 }
 
-/// m(Lw) at the start of each index segment, from the first segment at or below `lo`.
+/// v(Lw) at the start of each index segment, from the first segment at or below `lo`.
 #[derive(Debug, Clone)]
 pub struct Table {
     lo: f32,
@@ -54,7 +57,8 @@ impl PixelScale {
             Mapping::Linear(op) if !exact => PixelScale::Constant(to_f32(op.scale() * k / ld.1)),
             Mapping::Histogram(c) if !exact => {
                 let (lo, hi) = (c.bw_min().exp(), c.bw_max().exp());
-                match Table::new(|lw| exact_multiplier(mapping, ld, k, lw), lo, hi, k) {
+                let v = |lw: f64| mapping.display_value(lw, ld.0, ld.1).max(0.0);
+                match Table::new(v, lo, hi, k) {
                     Some(t) => PixelScale::Table(t),
                     None => PixelScale::Exact { mapping: mapping.clone(), ld, k },
                 }
@@ -110,22 +114,33 @@ impl Table {
         Some(Self { lo: lo32, hi: hi32, base, entries, k: to_f32(k) })
     }
 
+    /// The display-relative value v of luminance `l` (0 below the table, 1 above it).
     #[inline]
-    fn get(&self, l: f32) -> f32 {
+    fn value(&self, l: f32) -> f32 {
         // Below the histogram's floor the curve gives Ldmin: black. NaN lands here too.
         if l.is_nan() || l < self.lo {
             return 0.0;
         }
-        // Above its top it gives Ldmax: v = 1.
+        // Above its top it gives Ldmax.
         if l >= self.hi {
-            let m = self.k / l;
-            return if m.is_finite() { m } else { 0.0 };
+            return 1.0;
         }
         let bits = l.to_bits();
         let i = ((bits >> SHIFT) - self.base) as usize;
         let t = (bits & MASK) as f32 * (1.0 / (1u32 << SHIFT) as f32);
         let (a, b) = (self.entries[i], self.entries[i + 1]);
         a + (b - a) * t
+    }
+
+    /// The multiplier v · k / l.
+    #[inline]
+    fn get(&self, l: f32) -> f32 {
+        let m = self.value(l) * self.k / l;
+        if m.is_finite() {
+            m
+        } else {
+            0.0
+        }
     }
 }
 
@@ -138,22 +153,48 @@ fn to_f32(v: f64) -> f32 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn table_follows_a_smooth_curve_to_1e5() {
-        // A compressive power law like a tone curve: m(L) = L^-0.7 between 1e-3 and 1e5.
-        let f = |l: f64| l.powf(-0.7);
-        let t = Table::new(f, 1e-3, 1e5, 1.0).expect("table");
-        let mut worst = 0.0f64;
-        let mut l = 1.001e-3f64;
-        while l < 1e5 {
-            let got = f64::from(t.get(to_f32(l)));
+    /// Max relative error of the table of `f` over [lo, hi], and whether it is monotonic.
+    fn check(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, bool) {
+        let t = Table::new(&f, lo, hi, 1.0).expect("table");
+        let (mut worst, mut last, mut monotonic) = (0.0f64, 0.0f32, true);
+        let mut l = lo * 1.001;
+        while l < hi {
+            let got = t.value(to_f32(l));
             let want = f(f64::from(to_f32(l)));
-            worst = worst.max(((got - want) / want).abs());
+            worst = worst.max(((f64::from(got) - want) / want).abs());
+            monotonic &= got >= last;
+            last = got;
             l *= 1.000_37;
         }
-        assert!(worst < 2e-5, "worst relative error {worst}");
+        (worst, monotonic)
+    }
+
+    #[test]
+    fn table_follows_a_smooth_curve_to_1e5() {
+        // A compressive power law like a tone curve: v(L) = (L/1e5)^0.3 from 1e-3 to 1e5.
+        let (worst, monotonic) = check(|l| (l / 1e5).powf(0.3), 1e-3, 1e5);
+        assert!(worst < 2e-5 && monotonic, "worst relative error {worst}, monotonic {monotonic}");
+        let t = Table::new(|l| (l / 1e5).powf(0.3), 1e-3, 1e5, 1.0).expect("table");
         assert_eq!(t.get(1e-4), 0.0, "below the floor: black");
         assert_eq!(t.get(f32::NAN), 0.0, "NaN: black");
-        assert!((t.get(1e6) - 1e-6).abs() < 1e-12, "above the top: k / L");
+        assert!((t.get(1e6) - 1e-6).abs() < 1e-12, "above the top: v = 1, m = k / L");
+    }
+
+    #[test]
+    fn table_error_at_bin_edges_is_first_order_and_small() {
+        // A curve whose log-log slope jumps from 0.1 to 0.9 at each of 100 bin edges over
+        // 1e-2..1e4 (far sharper than an adjusted histogram's): the table's worst case.
+        let edges: Vec<f64> = (0..=100).map(|i| 1e-2 * 1e6f64.powf(f64::from(i) / 100.0)).collect();
+        let f = |l: f64| {
+            let mut ln_v = 0.0;
+            for (i, w) in edges.windows(2).enumerate() {
+                let slope = if i % 2 == 0 { 0.1 } else { 0.9 };
+                let seg = (l.min(w[1]) / w[0]).ln().max(0.0);
+                ln_v += slope * seg;
+            }
+            (ln_v - 6.9).exp()
+        };
+        let (worst, monotonic) = check(f, 1e-2, 1e4);
+        assert!(worst < 8e-4 && monotonic, "worst relative error {worst}, monotonic {monotonic}");
     }
 }
