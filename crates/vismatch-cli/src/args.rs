@@ -133,6 +133,14 @@ pub(crate) struct LowArgs {
     /// Histogram bins.
     #[arg(long, value_name = "N", default_value_t = 100)]
     pub(crate) bins: usize,
+    /// Convergence tolerance of the histogram trimming: stop when a pass trims at most this
+    /// fraction of the samples (the paper's 0.025).
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.025)]
+    pub(crate) tolerance: f64,
+    /// Spacing of the foveal (adaptation) samples in degrees: the paper's 1, or finer for
+    /// accuracy (0.5, 0.25; the veil's cost grows with the square of the sample count).
+    #[arg(long, value_name = "DEG", default_value_t = 1.0)]
+    pub(crate) fovea_deg: f64,
 }
 
 fn parse_projection(s: &str) -> Result<Projection, String> {
@@ -194,6 +202,8 @@ impl LowArgs {
             view: self.view,
             luminance_scale: self.luminance_scale,
             bins: self.bins,
+            tolerance: self.tolerance,
+            fovea_deg: self.fovea_deg,
             veil: self.veil.effect(),
             veil_exact: self.veil_exact,
             veil_opening: self.veil_opening,

@@ -89,6 +89,9 @@ pub struct Config {
     /// carries the factor through its EXPOSURE line, as pcond's `cielum`
     /// assumes).
     pub luminance_scale: Option<f64>,
+    /// Spacing of the foveal samples, degrees (the paper: 1, the fovea's diameter). Finer
+    /// grids (½°, ¼°) are an accuracy knob for the veil and the adaptation image.
+    pub fovea_deg: f64,
     /// Histogram bins (paper and pcond: 100).
     pub bins: usize,
     /// Convergence tolerance of the trimming iteration (paper and pcond: 2.5%).
@@ -140,6 +143,7 @@ impl Default for Config {
             projection: None,
             view: None,
             luminance_scale: None,
+            fovea_deg: 1.0,
             bins: 100,
             tolerance: 0.025,
             veil: Effect::Auto,
@@ -218,6 +222,9 @@ impl Config {
                     return bad("vertical field of view", v, "0 < degrees <= 360");
                 }
             }
+        }
+        if !(self.fovea_deg.is_finite() && self.fovea_deg >= 0.1 && self.fovea_deg <= 10.0) {
+            return bad("foveal sample spacing", self.fovea_deg, "0.1 <= degrees <= 10");
         }
         if !(2..=100_000).contains(&self.bins) {
             return bad("bin count", self.bins as f64, "2 <= bins <= 100000");

@@ -23,8 +23,23 @@ pub enum FoveaRule {
 
 /// Foveal grid size (columns, rows) for a view and picture (eq 1).
 pub fn foveal_size(view: &View, width: usize, height: usize, rule: FoveaRule) -> (usize, usize) {
+    foveal_size_at(view, width, height, rule, 1.0)
+}
+
+/// [`foveal_size`] with samples `sample_deg` degrees apart instead of the fovea's 1° (an
+/// accuracy knob: ½° and ¼° grids resolve the veil's and the adaptation's variation more
+/// finely, at 4 and 16 times the samples and up to 16 and 256 times the veil's pairs).
+pub fn foveal_size_at(
+    view: &View,
+    width: usize,
+    height: usize,
+    rule: FoveaRule,
+    sample_deg: f64,
+) -> (usize, usize) {
+    let spacing =
+        if sample_deg.is_finite() && sample_deg > 0.0 { sample_deg } else { 1.0 } * FOVEAL_DIAMETER;
     let n = |extent: f64| -> usize {
-        let s = (extent / FOVEAL_DIAMETER + 0.5).floor();
+        let s = (extent / spacing + 0.5).floor();
         // Bounded above: even a 360° view needs only 360 samples.
         if s.is_finite() && s >= 2.0 {
             floor_index(s.min(100_000.0))

@@ -6,7 +6,7 @@ use crate::census::{self, Census};
 use crate::config::{Compat, Config, ConfigError, Contrast, DEFAULT_VEIL_OPENING};
 use crate::display::{self, ColorError, Mat3, IDENTITY};
 use crate::effects::{self, SceneFacts};
-use crate::fovea::{foveal_size, FoveaFilter, FoveaRule, FovealImage};
+use crate::fovea::{foveal_size_at, FoveaFilter, FoveaRule, FovealImage};
 use crate::lut::PixelScale;
 use crate::num::{floor_index, to_f32};
 use crate::points::{PcondPointSampler, PCOND_POINTS_PER_FOVEAL_SAMPLE};
@@ -235,7 +235,7 @@ pub fn run(
         Compat::Paper => FoveaRule::Paper,
         Compat::Pcond => FoveaRule::Pcond,
     };
-    let fsize = foveal_size(&view, w, h, rule);
+    let fsize = foveal_size_at(&view, w, h, rule, config.fovea_deg);
     let filter = match config.compat {
         Compat::Paper => FoveaFilter::AreaWeighted,
         Compat::Pcond => FoveaFilter::Pfilt,
