@@ -61,6 +61,16 @@ impl Sources {
         Ok(s)
     }
 
+    /// Per-source values back at their samples' places among `len`; 0 for the samples that
+    /// have no direction.
+    pub(crate) fn scatter(&self, received: Vec<[f32; 3]>, len: usize) -> Vec<[f32; 3]> {
+        let mut out = vec![[0.0f32; 3]; len];
+        for (&i, v) in self.index.iter().zip(received) {
+            out[i] = v;
+        }
+        out
+    }
+
     /// Σ w, Σ w·R, Σ w·G, Σ w·B over the sources in `range`, seen from unit direction `r`.
     #[inline(always)]
     fn sums(&self, r: [f64; 3], range: std::ops::Range<usize>, weight: VeilWeight) -> [f64; 4] {
@@ -118,15 +128,7 @@ pub fn veil(
     colors: &[[f32; 3]],
     params: &VeilParams,
 ) -> Result<Vec<[f32; 3]>, GlareError> {
-    params.validate()?;
-    if directions.len() != colors.len() {
-        return Err(GlareError::LengthMismatch {
-            what: "directions against colours",
-            left: directions.len(),
-            right: colors.len(),
-        });
-    }
-    let src = Sources::new(directions, colors)?;
+    let src = checked_sources(directions, colors, params)?;
     let n = src.index.len();
     let weight = params.weight;
     let fraction = params.veil_fraction;
@@ -145,11 +147,24 @@ pub fn veil(
             [1, 2, 3].map(|c| to_f32((below[c] + above[c]) * scale))
         })
         .collect();
-    let mut out = vec![[0.0f32; 3]; directions.len()];
-    for (&i, v) in src.index.iter().zip(received) {
-        out[i] = v;
+    Ok(src.scatter(received, directions.len()))
+}
+
+/// The checks both veil sums make, and their sources.
+pub(crate) fn checked_sources(
+    directions: &[Option<DVec3>],
+    colors: &[[f32; 3]],
+    params: &VeilParams,
+) -> Result<Sources, GlareError> {
+    params.validate()?;
+    if directions.len() != colors.len() {
+        return Err(GlareError::LengthMismatch {
+            what: "directions against colours",
+            left: directions.len(),
+            right: colors.len(),
+        });
     }
-    Ok(out)
+    Sources::new(directions, colors)
 }
 
 /// The adaptation colour of each foveal sample (eq 12): La_i = direct_fraction · C_i + Lv_i, the

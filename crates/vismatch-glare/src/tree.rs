@@ -21,7 +21,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::sum::{to_f32, Sources};
+use crate::sum::{checked_sources, to_f32, Sources};
 use crate::{GlareError, VeilParams, VeilWeight};
 
 /// Sources per leaf: summed directly, as in [`crate::veil`].
@@ -236,15 +236,7 @@ pub fn veil_with(
     if !(opening > 0.0 && opening < 1.0) {
         return Err(GlareError::InvalidOpening { value: opening });
     }
-    params.validate()?;
-    if directions.len() != colors.len() {
-        return Err(GlareError::LengthMismatch {
-            what: "directions against colours",
-            left: directions.len(),
-            right: colors.len(),
-        });
-    }
-    let src = Sources::new(directions, colors)?;
+    let src = checked_sources(directions, colors, params)?;
     let tree = Tree::build(&src, opening);
     // Tree position of each source.
     let mut position = vec![0usize; tree.order.len()];
@@ -264,11 +256,7 @@ pub fn veil_with(
             [1, 2, 3].map(|c| to_f32(s[c] * scale))
         })
         .collect();
-    let mut out = vec![[0.0f32; 3]; directions.len()];
-    for (&i, v) in src.index.iter().zip(received) {
-        out[i] = v;
-    }
-    Ok(out)
+    Ok(src.scatter(received, directions.len()))
 }
 
 #[cfg(test)]

@@ -87,6 +87,12 @@ pub fn clip_toward_grey(c: [f32; 3], lum: [f32; 3]) -> [f32; 3] {
     }
     let y = lum[0] * c[0] + lum[1] * c[1] + lum[2] * c[2];
     let g = if y.is_finite() { y.clamp(0.0, 1.0) } else { 0.0 };
+    toward(c, g)
+}
+
+/// Moves `c` along the line to the grey `g` ∈ [0, 1] until every channel is in [0, 1].
+#[inline]
+fn toward(c: [f32; 3], g: f32) -> [f32; 3] {
     let mut t = 1.0f32;
     for &v in &c {
         if v > 1.0 {
@@ -115,16 +121,7 @@ pub fn clip_like_pcond(c: [f32; 3]) -> [f32; 3] {
     }
     let clamped = c.map(|v| if v.is_finite() { v.clamp(0.0, 1.0) } else { 0.0 });
     let g = RADIANCE_BRIGHT.iter().zip(clamped).map(|(w, v)| w * v).sum::<f32>();
-    let mut t = 1.0f32;
-    for &v in &c {
-        if v > 1.0 {
-            t = t.min((1.0 - g) / (v - g));
-        } else if v < 0.0 {
-            t = t.min(g / (g - v));
-        }
-    }
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
-    c.map(|v| (g + t * (v - g)).clamp(0.0, 1.0))
+    toward(c, g)
 }
 
 #[cfg(test)]
