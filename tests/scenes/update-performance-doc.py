@@ -105,6 +105,7 @@ def main():
     if not pano.exists():
         with open(pano, "wb") as f:
             subprocess.run(["pfilt", "-1", "-x", "720", "-y", "360", str(fisheye)], env=env, stdout=f, check=True)
+    load_start = os.getloadavg()[0]
     out = tempfile.mkdtemp()
     o = lambda ext: f"{out}/o.{ext}"
     vm = str(VISMATCH)
@@ -181,6 +182,8 @@ def main():
     lines.append(f"| 360° × 180° | {f['width']} × {f['height']} | {r['vismatch 360'][0]:.3f} | "
                  f"{rep['timings_ms'].get('veil', 0):.0f} | (pcond has no equirectangular view) |")
 
+    lines += ["", f"Load average (1 min) when the measurements started: {load_start:.1f}; when they ended: "
+              f"{os.getloadavg()[0]:.1f} (2 cores; above 2, other work competed for them)."]
     text = DOC.read_text()
     a, b = "<!-- TABLES START -->", "<!-- TABLES END -->"
     head, rest = text.split(a, 1)
