@@ -291,23 +291,34 @@ fn cell_luminance(lum_coef: [f64; 3], c: [f32; 3]) -> f64 {
 /// spherical triangles; sub-cells with a corner outside the image (fisheye
 /// rim) are left out, so rim cells count only their visible part.
 pub fn sample_geometry(view: &View, fw: usize, fh: usize) -> (Vec<Option<DVec3>>, Vec<f64>) {
+    const SUB: usize = 2;
     let dir_at = |x: f64, y_from_top: f64| view.direction(x, 1.0 - y_from_top);
+    // The sub-cell corners form one lattice shared by neighbouring cells, with the cell centres
+    // on it: each direction is computed once (a fifth of the work of computing every cell's
+    // corners and centre itself).
+    let (lw, lh) = (SUB * fw + 1, SUB * fh + 1);
+    let lattice: Vec<Option<DVec3>> = (0..lw * lh)
+        .into_par_iter()
+        .map(|k| dir_at((k % lw) as f64 / (SUB * fw) as f64, (k / lw) as f64 / (SUB * fh) as f64))
+        .collect();
+    let corner = |x: usize, y: usize| lattice[y * lw + x];
     let cells: Vec<(Option<DVec3>, f64)> = (0..fw * fh)
         .into_par_iter()
         .map(|k| {
-            let (i, j) = ((k % fw) as f64, (k / fw) as f64);
-            let centre = dir_at((i + 0.5) / fw as f64, (j + 0.5) / fh as f64);
+            let (i, j) = (k % fw, k / fw);
+            // The centre is a lattice point too (SUB is even): (2i + 1)/(2·fw) is the same
+            // correctly rounded quotient as (i + ½)/fw.
+            let centre = corner(SUB * i + SUB / 2, SUB * j + SUB / 2);
             let mut omega = 0.0;
-            const SUB: usize = 2;
             for sj in 0..SUB {
                 for si in 0..SUB {
-                    let x0 = (i + si as f64 / SUB as f64) / fw as f64;
-                    let x1 = (i + (si + 1) as f64 / SUB as f64) / fw as f64;
-                    let y0 = (j + sj as f64 / SUB as f64) / fh as f64;
-                    let y1 = (j + (sj + 1) as f64 / SUB as f64) / fh as f64;
-                    if let (Some(a), Some(b), Some(c), Some(d)) =
-                        (dir_at(x0, y0), dir_at(x1, y0), dir_at(x1, y1), dir_at(x0, y1))
-                    {
+                    let (x0, y0) = (SUB * i + si, SUB * j + sj);
+                    if let (Some(a), Some(b), Some(c), Some(d)) = (
+                        corner(x0, y0),
+                        corner(x0 + 1, y0),
+                        corner(x0 + 1, y0 + 1),
+                        corner(x0, y0 + 1),
+                    ) {
                         omega += triangle_solid_angle(a, b, c) + triangle_solid_angle(a, c, d);
                     }
                 }
