@@ -107,29 +107,48 @@ pub fn apply_to_picture_with(
     }
     let columns: Vec<Tap> = (0..cols).map(|x| Tap::with_edges(x, cols, fw, edges)).collect();
     let direct = params.direct_fraction;
-    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, row)| {
-        add_row(row, Tap::with_edges(y, rows, fh, edges), &columns, veil, fw, direct);
-    });
+    // One blended veil row per worker, reused from row to row.
+    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each_init(
+        || vec![[0.0f64; 3]; fw],
+        |line, (y, row)| {
+            add_row(row, Tap::with_edges(y, rows, fh, edges), &columns, veil, line, direct);
+        },
+    );
     Ok(())
 }
 
-/// One picture row of [`apply_to_picture`].
+/// One picture row of [`apply_to_picture`]: the two neighbouring veil rows are blended once
+/// into `line` (fw samples), then each pixel blends its two neighbours in `line`.
 fn add_row(
     mut row: ArrayViewMut2<'_, f32>,
     ty: Tap,
     columns: &[Tap],
     veil: &[[f32; 3]],
-    fw: usize,
+    line: &mut [[f64; 3]],
     direct: f64,
 ) {
+    let fw = line.len();
     let (top, bottom) = (&veil[ty.lo * fw..][..fw], &veil[ty.hi * fw..][..fw]);
-    for (mut px, tx) in row.axis_iter_mut(Axis(0)).zip(columns) {
+    for ((l, t), b) in line.iter_mut().zip(top).zip(bottom) {
         for c in 0..3 {
-            let at = |line: &[[f32; 3]]| {
-                (1.0 - tx.t) * f64::from(line[tx.lo][c]) + tx.t * f64::from(line[tx.hi][c])
-            };
-            let lv = (1.0 - ty.t) * at(top) + ty.t * at(bottom);
+            l[c] = (1.0 - ty.t) * f64::from(t[c]) + ty.t * f64::from(b[c]);
+        }
+    }
+    let add = |px: &mut [f32], tx: &Tap| {
+        let (a, b) = (line[tx.lo], line[tx.hi]);
+        for c in 0..3 {
+            let lv = (1.0 - tx.t) * a[c] + tx.t * b[c];
             px[c] = to_f32(direct * f64::from(px[c]) + lv);
+        }
+    };
+    match row.as_slice_mut() {
+        Some(flat) => flat.chunks_exact_mut(3).zip(columns).for_each(|(px, tx)| add(px, tx)),
+        None => {
+            for (mut px, tx) in row.axis_iter_mut(Axis(0)).zip(columns) {
+                let mut v = [px[0], px[1], px[2]];
+                add(&mut v, tx);
+                px.iter_mut().zip(v).for_each(|(p, v)| *p = v);
+            }
         }
     }
 }
