@@ -3,7 +3,9 @@
 
 mod util;
 
+mod bad_files;
 mod cli;
+mod corpus;
 mod human;
 mod operator;
 mod pcond_cli;

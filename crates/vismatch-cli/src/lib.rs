@@ -126,6 +126,18 @@ fn check_output_dir(path: &Path) -> Result<(), Failure> {
     if path.is_dir() {
         return Err(Failure::Output(format!("{}: cannot write: is a directory", path.display())));
     }
+    // A directory that exists but takes no new file (read-only, /proc, no permission) must
+    // fail here, before any work and before another output is replaced (regression: issue 6,
+    // `--json /proc/r.json` failed only after the picture had been written). Devices and pipes
+    // are written in place, so only their own openability matters.
+    let in_place = std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
+    if !in_place {
+        tempfile::Builder::new().prefix(".vismatch-").tempfile_in(dir).map_err(|e| {
+            // The OS's words without the probe's random file name.
+            let e = e.raw_os_error().map_or(e, std::io::Error::from_raw_os_error);
+            Failure::Output(format!("{}: cannot write in {}: {e}", path.display(), dir.display()))
+        })?;
+    }
     Ok(())
 }
 

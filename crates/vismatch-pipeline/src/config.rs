@@ -146,7 +146,7 @@ impl Default for Config {
 #[non_exhaustive]
 pub enum ConfigError {
     /// A number outside its range.
-    #[error("invalid {name} {value} (expected {range})")]
+    #[error("invalid {name} {} (expected {range})", short(*value))]
     OutOfRange {
         /// The setting.
         name: &'static str,
@@ -155,6 +155,16 @@ pub enum ConfigError {
         /// The allowed range, in words.
         range: &'static str,
     },
+}
+
+/// A number as a person would write it: plain between 10⁻⁴ and 10¹⁵, else in exponent form
+/// (so 1e-300 is not printed with 300 digits).
+fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// Largest display white accepted, cd/m² (brighter than any display, and far
@@ -167,11 +177,14 @@ impl Config {
     /// Check every number against its meaningful range.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |name, value: f64, range| Err(ConfigError::OutOfRange { name, value, range });
+        // The floor is the histogram stage's (pcond's `-u` limit): below it Ldmin would leave
+        // the range where the display model means anything (regression: issue 6, a display max
+        // of 1e-300 passed here and failed later as an input error naming the picture).
         if !(self.display_max.is_finite()
-            && self.display_max > 0.0
+            && self.display_max > vismatch_histogram::MIN_DISPLAY_MAX
             && self.display_max <= MAX_DISPLAY_MAX)
         {
-            return bad("display max", self.display_max, "0 < cd/m² <= 1e6");
+            return bad("display max", self.display_max, "1e-6 < cd/m² <= 1e6");
         }
         if !(self.display_range.is_finite()
             && self.display_range > 1.0
@@ -230,5 +243,15 @@ mod tests {
         assert!(c.validate().is_err(), "range 1 is no display");
         let c = Config { luminance_scale: Some(0.0), ..Config::default() };
         assert!(c.validate().is_err(), "zero scale");
+        // r6: a display max the histogram stage refuses is an argument error here, with its range.
+        for ld_max in [1e-6, 1e-300, 5e-324] {
+            let c = Config { display_max: ld_max, ..Config::default() };
+            let e = c.validate().expect_err("below the floor").to_string();
+            assert!(e.ends_with("(expected 1e-6 < cd/m² <= 1e6)"), "{ld_max}: {e}");
+            assert!(e.len() < 80, "the value in exponent form: {e}");
+        }
+        let c =
+            Config { display_max: 1.1e-6, display_range: MAX_DISPLAY_RANGE, ..Config::default() };
+        assert_eq!(c.validate(), Ok(()), "just above the floor, widest range");
     }
 }

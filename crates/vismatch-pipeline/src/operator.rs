@@ -387,6 +387,7 @@ pub fn run(
                 "no sample is above the histogram floor: nothing is visible, the picture is black"
                     .to_string(),
             );
+            contrast.operator = "black";
             (Mapping::Black, Vec::new())
         }
     };

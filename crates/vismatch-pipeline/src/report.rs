@@ -75,7 +75,8 @@ pub struct FoveaReport {
 pub struct ContrastReport {
     /// The ceiling asked for.
     pub ceiling: &'static str,
-    /// Which operator mapped the picture: "histogram" or "linear".
+    /// Which operator mapped the picture: "histogram", "linear", or "black" when nothing
+    /// is above the histogram's floor (an all-black picture).
     pub operator: &'static str,
     /// True when the linear operator replaced the histogram adjustment
     /// because the scene fits the display or needed no compression.

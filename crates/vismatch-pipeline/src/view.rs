@@ -234,7 +234,12 @@ impl View {
 
     /// Resolve parsed RADIANCE options (with optional overrides of projection
     /// and field of view) into a view, or `None` when pcond's 40° fallback
-    /// applies (no view, a parallel view, or an angle of 5° or less).
+    /// applies (no view, a parallel view, or a header angle of 5° or less).
+    ///
+    /// An explicit `fov` is taken as given, however narrow: pcond's rule is
+    /// about views a picture's header may get wrong, not about what the
+    /// caller asked for (regression: issue 6, `--fov 0.5` was silently
+    /// replaced by 40°).
     pub fn resolve(
         opts: &ViewOptions,
         projection: Option<Projection>,
@@ -276,7 +281,7 @@ impl View {
                 None => v.matching_vertical(h, width, height, pixel_aspect),
             };
         }
-        if v.horiz <= 5.0 || v.vert <= 5.0 {
+        if fov.is_none() && (v.horiz <= 5.0 || v.vert <= 5.0) {
             // pcond treats such views as unusable and falls back to 40°.
             return Ok(None);
         }
@@ -488,6 +493,19 @@ mod tests {
         assert_eq!(o.horiz, Some(60.0), "horiz");
         assert_eq!(o.vert, Some(45.0), "vert");
         assert_eq!(o.dir, Some(DVec3::Y), "dir");
+    }
+
+    #[test]
+    fn narrow_header_views_fall_back_but_an_explicit_fov_is_kept() {
+        // r6: pcond's 5° rule is for header views; `--fov 0.5` means half a degree.
+        let o = ViewOptions::parse("-vtv -vh 0.5 -vv 0.375").unwrap();
+        assert_eq!(View::resolve(&o, None, None, 4, 3, 1.0), Ok(None), "header: pcond's 40°");
+        let v = View::resolve(&o, None, Some((0.5, Some(0.375))), 4, 3, 1.0).unwrap().unwrap();
+        assert_eq!((v.horiz, v.vert), (0.5, 0.375), "explicit angles kept");
+        let v = View::resolve(&ViewOptions::default(), None, Some((2.0, None)), 4, 3, 1.0)
+            .unwrap()
+            .unwrap();
+        assert!(approx(v.vert, 1.5, 1e-3), "vertical from the shape: {}", v.vert);
     }
 
     #[test]

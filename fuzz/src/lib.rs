@@ -1,0 +1,77 @@
+//! What the fuzz targets share: tight limits, the error check, and the decoding of fuzz bytes
+//! into a small picture and a configuration for the pipeline target.
+
+use ndarray::Array3;
+use vismatch_io::{HdrPicture, IoError, Limits, PictureFormat, PictureInfo};
+use vismatch_pipeline::{
+    run, Compat, Config, Contrast, Effect, PipelineError, Projection, RunOptions, Target,
+};
+
+/// Limits small enough that a fuzzed header cannot make a run slow or large: 2²⁰ pixels, 64 MiB.
+pub const FUZZ_LIMITS: Limits = Limits { max_pixels: 1 << 20, max_alloc_bytes: 64 << 20 };
+
+/// A reader's error must be one non-empty line (the CLI prints it after the file name).
+pub fn check_error(e: &IoError) {
+    let msg = e.to_string();
+    assert!(!msg.is_empty() && !msg.contains('\n'), "error message is one line: {msg:?}");
+}
+
+/// A picture and a configuration for [`run_case`].
+#[derive(Debug)]
+pub struct Case {
+    /// Raw RGB values, shape (rows, columns, 3), any f32 bit pattern.
+    pub pixels: Array3<f32>,
+    /// A valid configuration.
+    pub config: Config,
+    /// Output colour space.
+    pub target: Target,
+}
+
+fn effect(b: u8) -> Effect {
+    [Effect::Auto, Effect::On, Effect::Off][usize::from(b % 3)]
+}
+
+/// Six bytes of options, then the pixels as little-endian f32 (missing ones are 0): at most
+/// 16×16 pixels, so one run takes milliseconds. `None` when there are not six bytes.
+pub fn decode_case(data: &[u8]) -> Option<Case> {
+    let (head, rest) = data.split_at_checked(6)?;
+    let (w, h) = (1 + usize::from(head[0] % 16), 1 + usize::from(head[1] % 16));
+    let flags = head[2];
+    let config = Config {
+        contrast: [Contrast::Human, Contrast::Linear, Contrast::None][usize::from(flags % 3)],
+        compat: if flags & 4 == 0 { Compat::Paper } else { Compat::Pcond },
+        linear: flags & 8 != 0,
+        veil: effect(head[3]),
+        acuity: effect(head[3] / 3),
+        color: effect(head[3] / 9),
+        projection: Some(Projection::ALL[usize::from(head[4]) % Projection::ALL.len()]),
+        fov: Some((1.0 + f64::from(head[5]), None)),
+        ..Config::default()
+    };
+    let target = if flags & 16 == 0 { Target::Srgb } else { Target::Native };
+    let mut values = rest.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+    let pixels = Array3::from_shape_fn((h, w, 3), |_| values.next().unwrap_or(0.0));
+    Some(Case { pixels, config, target })
+}
+
+/// Runs the operator on `case`; panics on a failure that valid input must not produce or on a
+/// non-finite (or, for 8/16-bit targets, out-of-range) output value.
+pub fn run_case(case: Case) {
+    let pic = HdrPicture { pixels: case.pixels, info: PictureInfo::new(PictureFormat::Pfm) };
+    match run(pic, &case.config, case.target, RunOptions::default()) {
+        Ok(r) => {
+            for v in &r.pixels {
+                assert!(v.is_finite(), "non-finite output {v} for {:?}", case.config);
+                if case.target == Target::Srgb {
+                    assert!((0.0..=1.0).contains(v), "sRGB output {v} outside [0, 1]");
+                }
+            }
+            for [lw, ld] in &r.report.mapping {
+                assert!(lw.is_finite() && ld.is_finite(), "mapping ({lw}, {ld})");
+            }
+        }
+        // A field of view the projection cannot show is a refusal, not a failure.
+        Err(PipelineError::View(_)) => {}
+        Err(e) => panic!("valid configuration failed: {e} ({:?})", case.config),
+    }
+}
