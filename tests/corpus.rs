@@ -226,8 +226,8 @@ pub(crate) fn panorama() -> Array3<f32> {
     })
 }
 
-/// A 64×64 180° angular fisheye: 0 outside the image circle (as RADIANCE renders it), a room at
-/// 40 cd/m² inside, with a window of 8000 cd/m² in the upper left.
+/// A 64×64 180° angular fisheye: a room at 40 cd/m² inside the image circle, with a window of
+/// 8000 cd/m² in the upper left, and a black surround in the corners (directions beyond 90°).
 fn fisheye() -> Array3<f32> {
     grey(64, 64, |y, x| {
         let (dx, dy) = (x as f32 + 0.5 - 32.0, y as f32 + 0.5 - 32.0);

@@ -6,6 +6,7 @@ mod util;
 mod bad_files;
 mod cli;
 mod corpus;
+mod hard_cases;
 mod human;
 mod operator;
 mod pcond_cli;
