@@ -10,3 +10,4 @@ mod hard_cases;
 mod human;
 mod operator;
 mod pcond_cli;
+mod properties;

@@ -21,8 +21,14 @@ fn grid() -> impl Strategy<Value = (usize, usize, Vec<f64>, Vec<f64>)> {
     })
 }
 
+/// `PROPTEST_CASES` when set (a longer local run), else `default`: an explicit case count would
+/// otherwise override the variable.
+fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(ProptestConfig::with_cases(cases(96)))]
 
     #[test]
     fn output_is_finite_nonnegative_and_within_input_range(

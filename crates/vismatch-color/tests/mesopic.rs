@@ -281,8 +281,14 @@ fn deterministic_across_thread_counts() {
     }
 }
 
+/// `PROPTEST_CASES` when set (a longer local run), else `default`: an explicit case count would
+/// otherwise override the variable.
+fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    #![proptest_config(ProptestConfig::with_cases(cases(200)))]
 
     /// Every output channel lies between the input channel and the grey it is mixed with, and
     /// is finite.

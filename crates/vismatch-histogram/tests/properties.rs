@@ -152,8 +152,14 @@ fn run(
     Ok(())
 }
 
+/// `PROPTEST_CASES` when set (a longer local run), else `default`: an explicit case count would
+/// otherwise override the variable.
+fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(64), ..ProptestConfig::default() })]
 
     #[test]
     fn linear_ceiling_holds(h in histogram(), d in display()) {

@@ -36,8 +36,14 @@ fn picture<S: Strategy<Value = f32> + Clone>(value: S) -> impl Strategy<Value = 
     })
 }
 
+/// `PROPTEST_CASES` when set (a longer local run), else `default`: an explicit case count would
+/// otherwise override the variable.
+fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(24), failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Each component comes back within 1/256 of its pixel's largest component (RGBE shares
     /// one exponent per pixel; RADIANCE truncates on write and adds half a unit on read).

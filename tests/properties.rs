@@ -1,0 +1,300 @@
+//! Property tests of the whole operator over generated pictures (the ceilings themselves are
+//! proved on generated histograms in `crates/vismatch-histogram/tests/properties.rs`, the
+//! readers' round trips in `crates/vismatch-io/tests/io/props.rs`).
+//!
+//! Case counts are small so CI stays fast; for a longer local run set `PROPTEST_CASES`, e.g.
+//! `PROPTEST_CASES=2000 cargo test --release --test integration properties` (every property
+//! test in the workspace honours it).
+
+use glam::DVec3;
+use ndarray::Array3;
+use proptest::prelude::*;
+use vismatch::glare::{veil, VeilParams, VeilWeight};
+use vismatch::io::{HdrPicture, PictureFormat, PictureInfo};
+use vismatch::pipeline::fovea::sample_geometry;
+use vismatch::pipeline::{
+    run, Compat, Config, Contrast, Effect, Projection, Rendered, RunOptions, Target, View,
+    ViewOptions,
+};
+
+/// `PROPTEST_CASES` when set, else `default`.
+fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
+
+/// A raw value (cd/m² / 179) spread log-uniformly over `decades` from 10^`lo`, with exact zeros
+/// one time in `1 + zeros` when `zeros` > 0.
+fn value(lo: f64, decades: f64, zeros: u32) -> impl Strategy<Value = f32> + Clone {
+    prop_oneof![
+        u32::from(zeros > 0) => Just(0.0f32),
+        zeros.max(1) => (0.0f64..1.0).prop_map(move |t| {
+            #[expect(clippy::cast_possible_truncation, reason = "10^±12 / 179 is well inside f32")]
+            let v = (10f64.powf(lo + decades * t) / 179.0) as f32;
+            v
+        }),
+    ]
+}
+
+/// A grey or coloured picture of 1 to 24 pixels a side (see [`value`]).
+fn picture(lo: f64, decades: f64, zeros: u32) -> impl Strategy<Value = Array3<f32>> {
+    (1usize..=24, 1usize..=24, any::<bool>()).prop_flat_map(move |(h, w, grey)| {
+        prop::collection::vec(value(lo, decades, zeros), h * w * 3).prop_map(move |mut v| {
+            if grey {
+                for px in v.chunks_exact_mut(3) {
+                    px[1] = px[0];
+                    px[2] = px[0];
+                }
+            }
+            Array3::from_shape_vec((h, w, 3), v).expect("shape")
+        })
+    })
+}
+
+fn effect() -> impl Strategy<Value = Effect> {
+    prop_oneof![Just(Effect::Auto), Just(Effect::On), Just(Effect::Off)]
+}
+
+/// Any valid configuration: ceiling, rules, effects, projection and field of view, display.
+///
+/// pcond's rules size the foveal grid by the view alone (no cap at the picture size), so a
+/// 170° view of a 2×2 picture means a 1300×1300 grid and an O(n²) veil of hours, as in pcond
+/// itself; its cases keep to perspective views of at most 40°.
+fn config() -> impl Strategy<Value = Config> {
+    let view = prop_oneof![
+        (10.0f64..170.0, 10.0f64..170.0).prop_map(|a| (Projection::Perspective, a)),
+        (10.0f64..=360.0, 10.0f64..=360.0).prop_map(|a| (Projection::Angular, a)),
+        (10.0f64..=180.0, 10.0f64..=180.0).prop_map(|a| (Projection::Hemispherical, a)),
+        Just((Projection::Equirect, (360.0, 180.0))),
+    ];
+    let contrast = prop_oneof![Just(Contrast::Human), Just(Contrast::Linear), Just(Contrast::None)];
+    (
+        contrast,
+        any::<bool>(),
+        any::<bool>(),
+        (effect(), effect(), effect()),
+        view,
+        2.0f64..1e4,
+        2.0f64..1e4,
+    )
+        .prop_map(
+            |(contrast, pcond, linear, (veil, acuity, color), (projection, (h, v)), max, range)| {
+                Config {
+                    contrast,
+                    compat: if pcond { Compat::Pcond } else { Compat::Paper },
+                    linear,
+                    veil,
+                    acuity,
+                    color,
+                    projection: Some(if pcond { Projection::Perspective } else { projection }),
+                    fov: Some(if pcond { (h.min(40.0), Some(v.min(40.0))) } else { (h, Some(v)) }),
+                    display_max: max,
+                    display_range: range,
+                    ..Config::default()
+                }
+            },
+        )
+}
+
+fn render(pixels: Array3<f32>, config: &Config, target: Target) -> Rendered {
+    let pic = HdrPicture { pixels, info: PictureInfo::new(PictureFormat::RadianceRgbe) };
+    run(pic, config, target, RunOptions::default()).expect("a valid configuration maps any picture")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(48), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Twenty-four decades of finite input, any valid configuration: every output is finite,
+    /// 8/16-bit targets lie in [0, 1], and the mapping table is monotonic inside the display.
+    #[test]
+    fn no_finite_input_gives_a_non_finite_output(
+        p in picture(-12.0, 24.0, 8), config in config(), srgb in any::<bool>()
+    ) {
+        let target = if srgb { Target::Srgb } else { Target::Native };
+        let r = render(p, &config, target);
+        for &v in &r.pixels {
+            prop_assert!(v.is_finite() && v >= 0.0, "output {}", v);
+            prop_assert!(!srgb || v <= 1.0, "sRGB output {} above 1", v);
+        }
+        let (hi, lo) = (config.display_max, config.display_max / config.display_range);
+        let mut last = 0.0;
+        for &[lw, ld] in &r.report.mapping {
+            prop_assert!(lw.is_finite() && ld.is_finite(), "mapping ({}, {})", lw, ld);
+            if r.report.contrast.operator == "histogram" {
+                prop_assert!(ld >= lo * (1.0 - 1e-12) && ld <= hi * (1.0 + 1e-12), "Ld {} outside [{}, {}]", ld, lo, hi);
+                prop_assert!(ld >= last, "mapping not monotonic at {}", lw);
+            }
+            last = ld;
+        }
+    }
+
+    /// Under the linear ceiling (eq 5c), and with the linear operator it falls back to, the
+    /// display picture depends on luminance ratios only: scaling the world by k changes nothing.
+    /// The veil is linear in luminance, so it may run; acuity and colour loss depend on
+    /// absolute levels and are off. There are no black pixels: the histogram of a picture with
+    /// black starts at the absolute 10⁻⁴ cd/m² visibility floor, which does not scale. k is a
+    /// power of two so that the f32 scaling is exact
+    /// (otherwise a sample rounding across a bin edge changes P by one sample); every
+    /// luminance stays above the 10⁻⁴ cd/m² floor.
+    #[test]
+    fn linear_ceiling_picture_is_unchanged_by_scaling_the_world(
+        p in picture(0.0, 4.0, 0), n in -6i32..=8, veil in any::<bool>()
+    ) {
+        let config = Config {
+            contrast: Contrast::Linear,
+            veil: if veil { Effect::On } else { Effect::Off },
+            acuity: Effect::Off,
+            color: Effect::Off,
+            fov: Some((60.0, None)),
+            ..Config::default()
+        };
+        let k = 2f32.powi(n);
+        let a = render(p.clone(), &config, Target::Native);
+        let b = render(p.mapv(|v| v * k), &config, Target::Native);
+        for (x, y) in a.pixels.iter().zip(b.pixels.iter()) {
+            prop_assert!((x - y).abs() <= 1e-5 * x.abs().max(1e-2), "{} vs {} after ×{}", x, y, k);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(12), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Same bytes for any thread count (rayon pools of 1 and 2 threads).
+    #[test]
+    fn one_and_two_threads_give_the_same_bits(p in picture(-3.0, 9.0, 8), config in config()) {
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
+        let a = one.install(|| render(p.clone(), &config, Target::Srgb));
+        let b = two.install(|| render(p, &config, Target::Srgb));
+        let bits = |r: &Rendered| r.pixels.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        prop_assert_eq!(bits(&a), bits(&b), "pixels");
+        prop_assert_eq!(&a.report.mapping, &b.report.mapping, "mapping");
+    }
+}
+
+/// A view of `projection` spanning `h`° by `v`°.
+fn view(projection: Projection, h: f64, v: f64, w: usize, ht: usize) -> View {
+    View::resolve(&ViewOptions::default(), Some(projection), Some((h, Some(v))), w, ht, 1.0)
+        .expect("valid view")
+        .expect("a view")
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(64), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Eq 9 is a weighted mean of the other samples: over a uniform field of luminance L the
+    /// veil is 0.087·L at every sample with another sample less than 90° away, whatever the
+    /// projection — near the panorama's poles and seam, at the fisheye rim — and the weights.
+    #[test]
+    fn uniform_field_veil_is_0_087_l(
+        projection in prop_oneof![Just(Projection::Perspective), Just(Projection::Angular), Just(Projection::Equirect)],
+        h in 20.0f64..170.0, fw in 2usize..30, fh in 2usize..30, l in 1e-6f32..1e9, exact in any::<bool>()
+    ) {
+        let v = match projection {
+            Projection::Equirect => view(projection, 360.0, 180.0, fw, fh),
+            _ => view(projection, h, (h * fh as f64 / fw as f64).clamp(5.0, 170.0), fw, fh),
+        };
+        let (dirs, _) = sample_geometry(&v, fw, fh);
+        let params = VeilParams { weight: if exact { VeilWeight::Exact } else { VeilWeight::Paper }, ..VeilParams::PAPER };
+        let lv = veil(&dirs, &vec![[l; 3]; dirs.len()], &params).expect("veil");
+        for (i, d) in dirs.iter().enumerate() {
+            let Some(d) = d else { continue };
+            let nearest = dirs.iter().enumerate().filter(|&(j, _)| j != i).flat_map(|(_, e)| e.map(|e| d.dot(e))).fold(-1.0f64, f64::max);
+            if nearest.abs() < 1e-9 {
+                continue; // the nearest other sample exactly at 90°: either answer is right
+            }
+            let want = if nearest > 0.0 { 0.087 * f64::from(l) } else { 0.0 };
+            let got = f64::from(lv[i][1]);
+            prop_assert!((got - want).abs() <= 1e-6 * want.max(1e-30), "sample {}: veil {} vs {}", i, got, want);
+        }
+    }
+}
+
+#[test]
+fn panorama_samples_cover_the_sphere_once() {
+    let (fw, fh) = (72, 36);
+    let v = view(Projection::Equirect, 360.0, 180.0, fw, fh);
+    let (dirs, omega) = sample_geometry(&v, fw, fh);
+    let total: f64 = omega.iter().sum();
+    let sphere = 4.0 * std::f64::consts::PI;
+    assert!((total / sphere - 1.0).abs() < 5e-3, "solid angles sum to 4π: {total}");
+    let up = DVec3::Z;
+    for (k, d) in dirs.iter().enumerate() {
+        let d = d.expect("every panorama cell has a direction");
+        let (row, col) = (k / fw, k % fw);
+        // Row r is centred at latitude 90° − (r + ½)·5°.
+        let lat = d.dot(up).asin().to_degrees();
+        let want = 90.0 - (row as f64 + 0.5) * 5.0;
+        assert!((lat - want).abs() < 1e-9, "cell ({row}, {col}) at latitude {lat}, not {want}");
+        // Across the seam, column 71 is the neighbour of column 0.
+        if col == 0 {
+            let across = dirs[k + fw - 1].expect("direction");
+            let step = d.dot(across).acos().to_degrees();
+            let along = d.dot(dirs[k + 1].expect("direction")).acos().to_degrees();
+            assert!((step - along).abs() < 1e-9, "row {row}: seam step {step}° vs {along}°");
+        }
+    }
+}
+
+#[test]
+fn fisheye_samples_cover_the_hemisphere() {
+    // A 180° angular fisheye: the cells whose centres look less than 90° from the axis cover the
+    // hemisphere in front (the corners look behind, RADIANCE's -vta being valid to 180°).
+    let n = 90;
+    let v = view(Projection::Angular, 180.0, 180.0, n, n);
+    let (dirs, omega) = sample_geometry(&v, n, n);
+    let axis = v.frame().0;
+    let front: f64 = dirs
+        .iter()
+        .zip(&omega)
+        .filter(|(d, _)| d.is_some_and(|d| d.dot(axis) > 0.0))
+        .map(|(_, w)| w)
+        .sum();
+    let half = 2.0 * std::f64::consts::PI;
+    assert!((front / half - 1.0).abs() < 0.02, "inside the circle: 2π, got {front}");
+}
+
+/// The sRGB transfer function (IEC 61966-2-1) in f64, clamped to [0, 1]: the reference the
+/// integer outputs are checked against.
+fn srgb(x: f64) -> f64 {
+    if x <= 0.0 {
+        0.0
+    } else if x >= 1.0 {
+        1.0
+    } else if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(16), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The integer outputs round-trip too: PNG (8 and 16 bit) and TIFF (8 and 16 bit) store
+    /// round(sRGB(v) · max) for every channel, and read back as exactly that code. (RADIANCE,
+    /// OpenEXR and PFM round trips are in vismatch-io's properties; JPEG is lossy by design.)
+    #[test]
+    fn png_and_tiff_store_the_srgb_code_of_every_value(
+        w in 1usize..20, h in 1usize..12, values in prop::collection::vec(-0.1f32..1.2, 20 * 12 * 3)
+    ) {
+        use vismatch::io::{write_picture, OutputFormat, WriteOptions};
+        let p = Array3::from_shape_fn((h, w, 3), |(y, x, c)| values[(y * w + x) * 3 + c]);
+        let dir = tempfile::tempdir().expect("tempdir");
+        for (format, ext, depth) in [(OutputFormat::Png, "png", 8u8), (OutputFormat::Png, "png", 16), (OutputFormat::Tiff, "tif", 8), (OutputFormat::Tiff, "tif", 16)] {
+            let path = dir.path().join(format!("o{depth}.{ext}"));
+            let opts = WriteOptions { depth: Some(depth), ..WriteOptions::default() };
+            write_picture(&path, p.view(), format, &opts).expect("writes");
+            let img = image::open(&path).expect("reads back").into_rgb16();
+            let max = if depth == 8 { 255.0 } else { 65535.0 };
+            for ((x, y, px), c) in img.enumerate_pixels().flat_map(|(x, y, px)| (0..3).map(move |c| ((x, y, px), c))) {
+                let v = p[[y as usize, x as usize, c]];
+                #[expect(clippy::cast_possible_truncation, reason = "a code of at most 65535")]
+                let want = (srgb(f64::from(v)) * max).round() as u16;
+                // image widens 8-bit codes to 16 bits as k·257.
+                let got = if depth == 8 { px[c] / 257 } else { px[c] };
+                prop_assert_eq!(got, want, "{} {}-bit at ({}, {}) channel {}: value {}", ext, depth, x, y, c, v);
+            }
+        }
+    }
+}
