@@ -11,7 +11,9 @@ shift $(( $# >= 2 ? 2 : $# ))
 export RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
 -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
 -Cllvm-args=-sanitizer-coverage-trace-compares -Cdebug-assertions -Coverflow-checks"
-cargo build --release --bin "$target"
+# An explicit --target keeps RUSTFLAGS off build scripts and proc macros (as cargo-fuzz does).
+triple=$(rustc -vV | sed -n 's/^host: //p')
+cargo build --release --target "$triple" --bin "$target"
 corpus="corpus/$target"
 mkdir -p "$corpus" "artifacts/$target"
 # Seed the readers with the committed corpus (valid and invalid files of their format).
@@ -19,4 +21,4 @@ case "$target" in
 	radiance) find ../tests/data -name '*.hdr' -exec cp -n {} "$corpus/" \; ;;
 	pfm) find ../tests/data -name '*.pfm' -exec cp -n {} "$corpus/" \; ;;
 esac
-exec "target/release/$target" -max_total_time="$seconds" -artifact_prefix="artifacts/$target/" "$@" "$corpus"
+exec "target/$triple/release/$target" -max_total_time="$seconds" -artifact_prefix="artifacts/$target/" "$@" "$corpus"

@@ -237,6 +237,7 @@ fn unwritable_output_directories_exit_3_before_any_work() {
             let r = (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned());
             let what = format!("{what} for {target}");
             assert_refused(&what, &r, 3, &format!("{}: ", named.display()));
+            assert!(!r.1.contains(".vismatch-"), "{what}: no probe file name: {:?}", r.1);
             let made: Vec<_> = std::fs::read_dir(ok.path()).expect("dir").collect();
             assert!(made.is_empty(), "{what}: no other output written first: {made:?}");
         }

@@ -13,8 +13,10 @@ fuzz_target!(|data: &[u8]| {
             write_pfm(&mut bytes, pic.pixels.view()).expect("an accepted picture writes");
             let back = read_pfm(&bytes[..], &FUZZ_LIMITS).expect("what we wrote reads");
             let finite = |v: &f32| if v.is_finite() { v.to_bits() } else { 0 };
-            let (a, b): (Vec<u32>, Vec<u32>) =
-                (pic.pixels.iter().map(finite).collect(), back.pixels.iter().map(|v| v.to_bits()).collect());
+            let (a, b): (Vec<u32>, Vec<u32>) = (
+                pic.pixels.iter().map(finite).collect(),
+                back.pixels.iter().map(|v| v.to_bits()).collect(),
+            );
             assert_eq!(a, b, "PFM round trip is exact for finite values");
         }
         Err(e) => check_error(&e),

@@ -37,15 +37,27 @@ pub fn decode_case(data: &[u8]) -> Option<Case> {
     let (head, rest) = data.split_at_checked(6)?;
     let (w, h) = (1 + usize::from(head[0] % 16), 1 + usize::from(head[1] % 16));
     let flags = head[2];
+    let pcond = flags & 4 != 0;
+    // pcond's foveal grid follows the view, not the picture: a wide view of a tiny picture
+    // would be a grid of 10⁵-10⁶ samples and an O(n²) veil (as in pcond), a hang rather than a
+    // finding; pcond cases keep to perspective views of at most 40° both ways (a 36° view of a
+    // 1×14 picture is 155° tall: 19 000 samples, 23 s).
+    let (projection, fov) = if pcond {
+        let a = 1.0 + f64::from(head[5] % 40);
+        (Projection::Perspective, (a, Some(a)))
+    } else {
+        let p = Projection::ALL[usize::from(head[4]) % Projection::ALL.len()];
+        (p, (1.0 + f64::from(head[5]), None))
+    };
     let config = Config {
         contrast: [Contrast::Human, Contrast::Linear, Contrast::None][usize::from(flags % 3)],
-        compat: if flags & 4 == 0 { Compat::Paper } else { Compat::Pcond },
+        compat: if pcond { Compat::Pcond } else { Compat::Paper },
         linear: flags & 8 != 0,
         veil: effect(head[3]),
         acuity: effect(head[3] / 3),
         color: effect(head[3] / 9),
-        projection: Some(Projection::ALL[usize::from(head[4]) % Projection::ALL.len()]),
-        fov: Some((1.0 + f64::from(head[5]), None)),
+        projection: Some(projection),
+        fov: Some(fov),
         ..Config::default()
     };
     let target = if flags & 16 == 0 { Target::Srgb } else { Target::Native };

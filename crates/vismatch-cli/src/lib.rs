@@ -134,8 +134,9 @@ fn check_output_dir(path: &Path) -> Result<(), Failure> {
     if !in_place {
         tempfile::Builder::new().prefix(".vismatch-").tempfile_in(dir).map_err(|e| {
             // The OS's words without the probe's random file name.
-            let e = e.raw_os_error().map_or(e, std::io::Error::from_raw_os_error);
-            Failure::Output(format!("{}: cannot write in {}: {e}", path.display(), dir.display()))
+            let text = e.to_string();
+            let why = text.split(" at path ").next().unwrap_or(&text);
+            Failure::Output(format!("{}: cannot write in {}: {why}", path.display(), dir.display()))
         })?;
     }
     Ok(())
