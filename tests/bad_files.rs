@@ -243,3 +243,21 @@ fn unwritable_output_directories_exit_3_before_any_work() {
         }
     }
 }
+
+#[test]
+fn device_outputs_pass_the_directory_probe_and_stay_devices() {
+    use std::os::unix::fs::FileTypeExt;
+    // The writability probe creates a file beside each output; a device is written in place,
+    // so only its own openability counts, and /dev/null must stay a device.
+    let d = tempfile::tempdir().expect("tempdir");
+    let input = good_input(d.path());
+    let a = vismatch()
+        .arg(&input)
+        .arg("-o")
+        .arg(d.path().join("o.png"))
+        .args(["--map", "/dev/null", "--json", "/dev/null"])
+        .assert();
+    assert_eq!(a.get_output().status.code(), Some(0), "{:?}", a.get_output());
+    let kind = std::fs::metadata("/dev/null").expect("/dev/null").file_type();
+    assert!(kind.is_char_device(), "/dev/null is still a character device");
+}

@@ -262,6 +262,11 @@ fn panorama_veil_is_continuous_across_the_seam() {
         assert!((left / right - 1.0).abs() < 0.02, "row {y}: column 71 {left} vs column 2 {right}");
         assert!(v(&r, y, 36) < right, "row {y}: the far side of the sphere is darker");
     }
+    // The top row's 72 samples all lie within 2.5° of the pole: their veil, and so their
+    // output, must agree (a grid treated as flat would spread them over 360° of azimuth).
+    let top: Vec<f32> = (0..72).map(|x| v(&r, 0, x)).collect();
+    let (lo, hi) = top.iter().fold((f32::MAX, 0.0f32), |(a, b), &t| (a.min(t), b.max(t)));
+    assert!(hi / lo - 1.0 < 0.01, "continuous across the pole: {lo}…{hi}");
 }
 
 #[test]

@@ -23,8 +23,8 @@
 use proptest::collection::vec;
 use proptest::prelude::*;
 use vismatch_histogram::{
-    adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative, HistogramSpec,
-    LogHistogram, ToneCurve,
+    adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative, HistogramBuilder,
+    HistogramSpec, LogHistogram, ToneCurve,
 };
 
 /// Table 1's downward steps, 0.0120 + 0.0032 decades, as a factor.
@@ -42,6 +42,36 @@ fn histogram() -> impl Strategy<Value = LogHistogram> {
                     h.add(h.bin_center(i).exp(), c);
                 }
             }
+            (h.total() > 0.0).then_some(h)
+        },
+    )
+}
+
+/// Histograms as the pipeline builds them: sample luminances over up to 20 decades binned by
+/// the paper's or pcond's layout (floor, pcond's widened top and prepended bin with its bottom
+/// spread), some with pcond's point samples, rather than arbitrary counts on arbitrary bounds.
+fn built_histogram() -> impl Strategy<Value = LogHistogram> {
+    let layout = (any::<bool>(), 2usize..=100);
+    let samples = vec((0.0f64..1.0, 0.1f64..10.0), 1..300);
+    let points = vec(0.0f64..1.0, 0..100);
+    (layout, -9.0f64..3.0, 0.0f64..20.0, samples, points).prop_filter_map(
+        "nothing visible",
+        |((pcond, bins), lo, decades, samples, points)| {
+            let spec = if pcond { HistogramSpec::pcond() } else { HistogramSpec::paper() };
+            let spec = HistogramSpec { bins: bins.max(2), ..spec };
+            let at = |t: f64| 10f64.powf(lo + decades * t);
+            let (lmin, lmax) = samples
+                .iter()
+                .map(|&(t, _)| at(t))
+                .chain(points.iter().map(|&t| at(t)))
+                .fold((f64::INFINITY, 0.0f64), |(a, b), l| (a.min(l), b.max(l)));
+            let mut b = HistogramBuilder::new(lmin, lmax, &spec).ok()?;
+            for &(t, w) in &samples {
+                b.add(at(t), w);
+            }
+            let pts: Vec<f64> = points.iter().map(|&t| at(t)).collect();
+            b.add_point_samples(&pts);
+            let h = b.build();
             (h.total() > 0.0).then_some(h)
         },
     )
@@ -160,6 +190,17 @@ fn cases(default: u32) -> u32 {
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: cases(64), ..ProptestConfig::default() })]
+
+    /// The same ceilings on the histograms the pipeline builds (both bin layouts, point samples).
+    #[test]
+    fn ceilings_hold_on_built_histograms(h in built_histogram(), d in display()) {
+        let dlt = vismatch_tvi::threshold;
+        for human in [false, true] {
+            let ceiling = if human { Ceiling::Human(&dlt) } else { Ceiling::Linear };
+            run(&h, &d, &AdjustOptions::paper(ceiling), human)?;
+            run(&h, &d, &AdjustOptions::pcond(ceiling), human)?;
+        }
+    }
 
     #[test]
     fn linear_ceiling_holds(h in histogram(), d in display()) {
