@@ -20,6 +20,8 @@ pub(crate) struct Case {
     pub(crate) expect: String,
     /// Extra vismatch arguments.
     pub(crate) args: Vec<String>,
+    /// pcond's arguments for the same case (also `vismatch pcond`'s).
+    pub(crate) pcond: Vec<String>,
 }
 
 /// The rows of `tests/data/cases.tsv` (tab-separated; `#` starts a comment; `-` is empty).
@@ -42,6 +44,7 @@ pub(crate) fn cases() -> Vec<Case> {
                 exit: f[1].parse().expect("exit code"),
                 expect: f[2].to_string(),
                 args: words(f[3]),
+                pcond: words(f[4]),
             }
         })
         .collect()
@@ -154,6 +157,28 @@ fn corpus_cases_exit_as_documented() {
             assert_eq!(kept, format!("precious {i}"), "{what}: {} left intact", p.display());
         }
         assert_eq!(std::fs::read_dir(d.path()).expect("dir").count(), 3, "{what}: no stray file");
+    }
+}
+
+#[test]
+fn pcond_front_end_refuses_the_same_cases_the_same_way() {
+    // `vismatch pcond` writes a RADIANCE picture to standard output or OUTPUT; on a refused
+    // case it must write neither (pcond itself leaves a header fragment on stdout).
+    for case in cases().into_iter().filter(|c| c.exit != 0 && c.args != ["--strict"]) {
+        let input = data_dir().join(&case.file);
+        let what = format!("pcond {} {}", case.pcond.join(" "), case.file);
+        let a = vismatch().arg("pcond").args(&case.pcond).arg(&input).assert();
+        let o = a.get_output();
+        let r = (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned());
+        let named = if case.exit == 2 { format!("{}: ", input.display()) } else { String::new() };
+        assert_refused(&what, &r, case.exit, &named);
+        assert!(o.stdout.is_empty(), "{what}: nothing on standard output");
+        let d = tempfile::tempdir().expect("tempdir");
+        let out = d.path().join("out.hdr");
+        std::fs::write(&out, "precious").expect("sentinel");
+        let a = vismatch().arg("pcond").args(&case.pcond).arg(&input).arg(&out).assert();
+        assert_eq!(a.get_output().status.code(), Some(case.exit), "{what} OUTPUT: exit code");
+        assert_eq!(std::fs::read_to_string(&out).expect("kept"), "precious", "{what}: intact");
     }
 }
 
