@@ -70,6 +70,30 @@ fn exr_depth_only() -> Vec<u8> {
     })
 }
 
+/// An OpenEXR luminance picture whose Y channel is declared subsampled 2×2 (a layout for
+/// chroma, not for the luminance the operator needs). The `exr` crate cannot write one, so a
+/// 4×4 Y picture's channel list is patched: after `Y\0` come the pixel type (4 bytes),
+/// pLinear and 3 reserved bytes, then xSampling and ySampling (little-endian i32).
+fn exr_subsampled() -> Vec<u8> {
+    use exr::prelude::*;
+    let mut bytes = exr_bytes(|path| {
+        let y = AnyChannel::new("Y", FlatSamples::F32(vec![1.5; 16]));
+        let channels = AnyChannels::sort(vec![y].into());
+        let layer =
+            Layer::new((4, 4), LayerAttributes::default(), Encoding::UNCOMPRESSED, channels);
+        Image::from_layer(layer).write().to_file(path).expect("writes exr");
+    });
+    let list = &b"channels\0chlist\0"[..];
+    let at = bytes.windows(list.len()).position(|w| w == list).expect("channel list") + list.len();
+    // Attribute size (4 bytes), then the first channel's name.
+    let name = at + 4;
+    assert_eq!(&bytes[name..name + 2], b"Y\0", "the one channel is Y");
+    let sampling = name + 2 + 4 + 4;
+    bytes[sampling..sampling + 4].copy_from_slice(&2i32.to_le_bytes());
+    bytes[sampling + 4..sampling + 8].copy_from_slice(&2i32.to_le_bytes());
+    bytes
+}
+
 /// An OpenEXR picture whose header's data and display windows are rewritten to declare
 /// 100000×100000 pixels (the offsets and pixels still describe 4×4).
 fn exr_huge() -> Vec<u8> {
@@ -279,6 +303,7 @@ fn invalid() -> Vec<(&'static str, Vec<u8>)> {
         }),
         ("invalid/depth-only.exr", exr_depth_only()),
         ("invalid/huge.exr", exr_huge()),
+        ("invalid/subsampled-luminance.exr", exr_subsampled()),
         ("invalid/ldr-input.png", ldr_png()),
     ]
 }

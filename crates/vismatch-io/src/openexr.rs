@@ -52,8 +52,8 @@ pub fn read_exr(path: &Path, limits: &Limits) -> Result<HdrPicture, IoError> {
     for c in header.channels.list.iter().filter(|c| wanted.iter().any(|w| c.name.eq(w))) {
         if c.sampling != x::Vec2(1, 1) {
             return Err(unsupported(format!(
-                "OpenEXR channel {} is subsampled {:?}",
-                c.name, c.sampling
+                "OpenEXR channel {} is subsampled {}x{}",
+                c.name, c.sampling.0, c.sampling.1
             )));
         }
     }
