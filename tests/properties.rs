@@ -57,7 +57,7 @@ fn effect() -> impl Strategy<Value = Effect> {
 /// Any valid configuration: ceiling, rules, effects, projection and field of view, display.
 ///
 /// pcond's rules size the foveal grid by the view alone (no cap at the picture size), so a
-/// 170° view of a 2×2 picture means a 1300×1300 grid and an O(n²) veil of hours, as in pcond
+/// 170° view of a 2×2 picture means a 1309×1309 grid and an O(n²) veil of days, as in pcond
 /// itself; its cases keep to perspective views of at most 40°.
 fn config() -> impl Strategy<Value = Config> {
     let view = prop_oneof![
