@@ -203,6 +203,8 @@ pub(crate) fn corpus() -> Vec<(&'static str, Vec<u8>)> {
                 &view("VIEW= -vtv -vh 90 -vv 60"),
             ),
         ),
+        // Everything at 10⁸ cd/m²: above pcond's 10⁷ cd/m² histogram top (LMAX).
+        ("valid/all-sun.hdr", hdr(&grey(8, 6, |_, _| 1e8), &persp)),
         ("valid/bad-pixels.pfm", bad_pixels()),
         ("valid/panorama.hdr", hdr(&panorama(), &[])),
         ("valid/fisheye.hdr", hdr(&fisheye(), &view("VIEW= -vta -vh 180 -vv 180"))),

@@ -217,6 +217,22 @@ fn a_single_populated_bin_needs_no_compression() {
 }
 
 #[test]
+fn a_scene_above_pcond_top_is_mapped_by_the_paper_and_black_under_pcond() {
+    // 10⁸ cd/m² everywhere fits any display: the paper's rules map it linearly, at Ward's scale.
+    let p = load("all-sun.hdr");
+    let lw = world(&p, 0, 0);
+    let r = map(p.clone(), &Config::default(), Target::Native);
+    let want = ward_scale(lw) * lw / 100.0;
+    assert!((f64::from(v(&r, 0, 0)) - want).abs() < 1e-5 * want, "{} vs {want}", v(&r, 0, 0));
+    // pcond's histogram stops at LMAX = 10⁷ cd/m², so nothing is inside it: pcond shows a
+    // near-black uniform picture (docs/robustness.md), and --compat pcond a black one.
+    let pcond = Config { compat: vismatch::pipeline::Compat::Pcond, ..Config::default() };
+    let r = map(p, &pcond, Target::Native);
+    assert_eq!(r.report.contrast.operator, "black", "nothing inside pcond's histogram");
+    assert!(r.pixels.iter().all(|&x| x == 0.0), "black");
+}
+
+#[test]
 fn bad_pixels_follow_the_one_rule_and_are_counted() {
     // The veil (auto: the repaired zeros make the field span over 90:1) would add glare to the
     // repaired pixels; without it the rule itself shows.
