@@ -383,8 +383,10 @@ pub fn run(
             (mapping, table)
         }
         None => {
+            // Below the visibility floor, or (pcond's rules) all above its 10⁷ cd/m² top.
             decisions.push(
-                "no sample is above the histogram floor: nothing is visible, the picture is black"
+                "no sample lies inside the histogram's range (above its visibility floor and, \
+                 under pcond's rules, below its 1e7 cd/m² top): the picture is black"
                     .to_string(),
             );
             contrast.operator = "black";

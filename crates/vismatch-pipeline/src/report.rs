@@ -75,8 +75,9 @@ pub struct FoveaReport {
 pub struct ContrastReport {
     /// The ceiling asked for.
     pub ceiling: &'static str,
-    /// Which operator mapped the picture: "histogram", "linear", or "black" when nothing
-    /// is above the histogram's floor (an all-black picture).
+    /// Which operator mapped the picture: "histogram", "linear", or "black" when no sample
+    /// lies inside the histogram's range (an all-black picture; under pcond's rules also one
+    /// entirely above its 10⁷ cd/m² top).
     pub operator: &'static str,
     /// True when the linear operator replaced the histogram adjustment
     /// because the scene fits the display or needed no compression.
