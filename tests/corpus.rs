@@ -291,6 +291,8 @@ fn invalid() -> Vec<(&'static str, Vec<u8>)> {
         ("invalid/zero-height.hdr", radiance("-Y 0 +X 8\n")),
         ("invalid/huge-100000x100000.hdr", radiance("-Y 100000 +X 100000\n")),
         ("invalid/rle-overrun.hdr", overrun),
+        ("invalid/bad-view-angle.hdr", hdr(&room(8, 4, 50.0), &["VIEW= -vtv -vh 200 -vv 30"])),
+        ("invalid/zero-view-direction.hdr", hdr(&room(8, 4, 50.0), &["VIEW= -vtv -vd 0 0 0"])),
         (
             "invalid/unknown-format.hdr",
             b"#?RADIANCE\nFORMAT=Radiance_spectral\n\n-Y 1 +X 1\n\0\0\0\0".to_vec(),
