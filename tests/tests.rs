@@ -4,7 +4,11 @@
 mod util;
 
 mod accuracy;
+mod bad_files;
 mod cli;
+mod corpus;
+mod hard_cases;
 mod human;
 mod operator;
 mod pcond_cli;
+mod properties;
