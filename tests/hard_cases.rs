@@ -92,7 +92,14 @@ fn one_by_4000_is_the_transpose_of_4000_by_1() {
         render("wide-4000x1.hdr", &Config::default()),
         render("tall-1x4000.hdr", &Config::default()),
     );
-    assert_eq!(wide.report.mapping, tall.report.mapping, "the same histogram and mapping");
+    // The same histogram and mapping, up to the order in which the grouped veil sum visits
+    // the sources (its tree splits a row and a column differently): relative 1e-6.
+    assert_eq!(wide.report.mapping.len(), tall.report.mapping.len(), "the same bins");
+    for (a, b) in wide.report.mapping.iter().zip(&tall.report.mapping) {
+        for k in 0..2 {
+            assert!((a[k] - b[k]).abs() <= 1e-6 * a[k].abs(), "mapping {a:?} vs {b:?}");
+        }
+    }
     for i in 0..4000 {
         let (a, b) = (v(&wide, 0, i), v(&tall, i, 0));
         assert!((a - b).abs() <= 1e-5 * a.max(1e-3), "pixel {i}: {a} vs {b}");
@@ -164,7 +171,12 @@ fn eighteen_decades_map_monotonically_into_the_display() {
 fn hot_pixels_are_white_and_glare_around_them() {
     let r = render("hot-pixels.hdr", &Config::default());
     for (y, x) in HOT_PIXELS {
-        assert_eq!(v(&r, y, x), 1.0, "hot pixel ({y}, {x}) at display white");
+        // White to the last bit of f32: the colour times its multiplier rounds once.
+        let white = v(&r, y, x);
+        assert!(
+            (white - 1.0).abs() <= f32::EPSILON,
+            "hot pixel ({y}, {x}) at display white: {white}"
+        );
     }
     // The veil of a 10⁸ cd/m² source: next to it the room is lit up, far from it it is not.
     let (near, far) = (v(&r, 11, 11), v(&r, 45, 60));

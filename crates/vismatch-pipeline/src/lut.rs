@@ -44,7 +44,7 @@ pub struct Table {
     hi: f32,
     base: u32,
     entries: Vec<f32>,
-    k: f32,
+    k: f64,
 }
 
 impl PixelScale {
@@ -111,7 +111,7 @@ impl Table {
         let last = (hi32.to_bits() >> SHIFT) + 1;
         let entries =
             (base..=last).map(|key| to_f32(f(f64::from(f32::from_bits(key << SHIFT))))).collect();
-        Some(Self { lo: lo32, hi: hi32, base, entries, k: to_f32(k) })
+        Some(Self { lo: lo32, hi: hi32, base, entries, k })
     }
 
     /// The display-relative value v of luminance `l` (0 below the table, 1 above it).
@@ -132,12 +132,13 @@ impl Table {
         a + (b - a) * t
     }
 
-    /// The multiplier v · k / l.
+    /// The multiplier v · k / l, in f64 as the exact path computes it (so a pixel above the
+    /// table's top, v = 1, gets exactly the exact path's multiplier).
     #[inline]
     fn get(&self, l: f32) -> f32 {
-        let m = self.value(l) * self.k / l;
+        let m = f64::from(self.value(l)) * self.k / f64::from(l);
         if m.is_finite() {
-            m
+            to_f32(m)
         } else {
             0.0
         }
