@@ -102,6 +102,51 @@ fn validate(
     Ok(())
 }
 
+/// The four foveal samples at the corners of the interpolation square whose lower corner is
+/// sample (i, j); clamped at the grid's last row and column.
+fn square_corners(i: usize, j: usize, fw: usize, fh: usize) -> [usize; 4] {
+    let (i1, j1) = ((i + 1).min(fw - 1), (j + 1).min(fh - 1));
+    [j * fw + i, j * fw + i1, j1 * fw + i, j1 * fw + i1]
+}
+
+/// Largest paper-rule blur size (pixels) in each interpolation square, from acuities `r`.
+fn square_sizes(r: &[f64], ppd: &[f64], fw: usize, fh: usize) -> Vec<f64> {
+    (0..fw * fh)
+        .map(|k| {
+            let idx = square_corners(k % fw, k / fw, fw, fh);
+            let rmin = idx.iter().map(|&c| r[c]).fold(f64::INFINITY, f64::min);
+            let pmax = idx.iter().map(|&c| ppd[c]).fold(0.0, f64::max);
+            LevelRule::Paper.size(pmax, rmin)
+        })
+        .collect()
+}
+
+/// The largest blur the paper's rule ([`LevelRule::Paper`]) gives any pixel, in pixels, for
+/// each square between four foveal samples (row-major, indexed by its lower corner; the last
+/// row and column are half-squares against the edge), from La and pixels per degree on the
+/// foveal grid as [`blur_to_acuity`] takes them. Eq 15's acuity rises with La and bilinear
+/// weights are convex, so no pixel of a square needs more blur than this; at most 1 means
+/// [`blur_to_acuity`] leaves the whole square untouched. This is the filter's own test, for
+/// deciding cheaply whether the eye's loss of acuity touches a picture at all.
+///
+/// # Errors
+/// [`AcuityError::InvalidGrid`], [`AcuityError::GridLength`] and
+/// [`AcuityError::InvalidPixelsPerDegree`] as [`blur_to_acuity`].
+pub fn blur_sizes(
+    la: &[f64],
+    pixels_per_degree: &[f64],
+    fw: usize,
+    fh: usize,
+) -> Result<Vec<f64>, AcuityError> {
+    if fw == 0 || fh == 0 {
+        return Err(AcuityError::InvalidGrid { fw, fh });
+    }
+    let one = Array3::<f32>::zeros((1, 1, 3));
+    validate(&one.view(), la, pixels_per_degree, fw, fh)?;
+    let r: Vec<f64> = la.iter().map(|&l| acuity(l).get()).collect();
+    Ok(square_sizes(&r, pixels_per_degree, fw, fh))
+}
+
 /// The variable-acuity filter of §5.3 with the paper's level rule; see
 /// [`blur_to_acuity_with`].
 ///
@@ -154,20 +199,14 @@ pub fn blur_to_acuity_with(
     // Per foveal cell (the square between four samples): can any pixel in it need a blur? R is
     // monotonic in La and bilinear weights are convex, so the pixel's R is at least the corners'
     // least and its ppd at most their greatest (and likewise for pcond's interpolated rate).
-    let cell = |i: usize, j: usize| -> bool {
-        let (i1, j1) = ((i + 1).min(fw - 1), (j + 1).min(fh - 1));
-        let idx = [j * fw + i, j * fw + i1, j1 * fw + i, j1 * fw + i1];
-        match rule {
-            LevelRule::Paper => {
-                let rmin = idx.iter().map(|&k| r[k]).fold(f64::INFINITY, f64::min);
-                let pmax = idx.iter().map(|&k| pixels_per_degree[k]).fold(0.0, f64::max);
-                rule.size(pmax, rmin) > 1.0
-            }
-            LevelRule::Pcond => idx.iter().any(|&k| rate[k] > 1.0),
+    let needs: Vec<bool> = match rule {
+        LevelRule::Paper => {
+            square_sizes(&r, pixels_per_degree, fw, fh).into_iter().map(|s| s > 1.0).collect()
         }
+        LevelRule::Pcond => (0..fw * fh)
+            .map(|k| square_corners(k % fw, k / fw, fw, fh).iter().any(|&c| rate[c] > 1.0))
+            .collect(),
     };
-    let needs: Vec<bool> =
-        (0..fh).flat_map(|j| (0..fw).map(move |i| (i, j))).map(|(i, j)| cell(i, j)).collect();
     if !needs.contains(&true) {
         return Ok(pixels.to_owned());
     }

@@ -55,5 +55,5 @@ mod pyramid;
 
 pub use acuity::{acuity, acuity_unclamped, CyclesPerDegree, ACUITY_FLOOR, ACUITY_FLOOR_LUMINANCE};
 pub use error::AcuityError;
-pub use filter::{blur_to_acuity, blur_to_acuity_with, LevelRule};
+pub use filter::{blur_sizes, blur_to_acuity, blur_to_acuity_with, LevelRule};
 pub use pyramid::Pyramid;

@@ -133,11 +133,22 @@ pub fn luminances(pixels: ArrayView3<f32>, coef: [f64; 3]) -> Vec<f32> {
     }
     out.par_chunks_mut(w).zip(pixels.axis_iter(Axis(0)).into_par_iter()).for_each(|(o, row)| {
         for (l, px) in o.iter_mut().zip(row.outer_iter()) {
-            let v = c0 * px[0] + c1 * px[1] + c2 * px[2];
-            *l = if v.is_finite() { v.max(0.0) } else { 0.0 };
+            *l = pixel_luminance([px[0], px[1], px[2]], [c0, c1, c2]);
         }
     });
     out
+}
+
+/// One pixel's luminance as [`luminances`] computes it (`c` the coefficients as f32): never
+/// negative or non-finite.
+#[inline]
+pub(crate) fn pixel_luminance(px: [f32; 3], c: [f32; 3]) -> f32 {
+    let v = c[0] * px[0] + c[1] * px[1] + c[2] * px[2];
+    if v.is_finite() {
+        v.max(0.0)
+    } else {
+        0.0
+    }
 }
 
 /// Order statistics of a luminance buffer (reorders it). Percentiles are the

@@ -1,12 +1,13 @@
 //! Which human-vision effects to simulate, decided in one place and
 //! returned as data: requested, applied, and why.
 //!
-//! `auto` follows pcond's own rules for now (`check2do` in pcond.c): no veil
-//! when the foveal samples span less than e^4.5 ≈ 90:1; no acuity loss when
-//! the eye resolves, at the 5th-percentile adaptation luminance, at least as
-//! fine a detail as the picture holds; no colour loss when that 5th
-//! percentile is photopic. A later analysis replaces these rules; the
-//! decisions keep this shape.
+//! In the pcond mode (`--compat pcond`, `vismatch pcond`) `auto` follows
+//! pcond's own rules (`check2do` in pcond.c): no veil when the foveal samples
+//! span less than e^4.5 ≈ 90:1; no acuity loss when the eye resolves, at the
+//! 5th-percentile adaptation luminance, at least as fine a detail as the
+//! picture holds; no colour loss when that 5th percentile is photopic. The
+//! paper mode decides by the visible change instead ([`crate::analysis`]);
+//! both return decisions of this shape.
 
 use crate::config::Effect;
 use serde::Serialize;
@@ -24,6 +25,56 @@ pub struct EffectDecision {
     pub applied: bool,
     /// Why, in plain words with the figures that decided it.
     pub reason: String,
+    /// The scene analysis's figures (paper mode, `auto` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prediction: Option<Prediction>,
+}
+
+/// What the scene analysis predicted an effect would do to the 8-bit sRGB output.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Prediction {
+    /// Largest change of any pixel channel, code values.
+    pub max_codes: f64,
+    /// Share of the view changed by more than the threshold, percent.
+    pub visible_percent: f64,
+    /// The threshold, code values ([`crate::analysis::VISIBLE_STEP_CODES`]).
+    pub threshold_codes: f64,
+}
+
+impl Prediction {
+    pub(crate) fn new(max_codes: f64, visible_percent: f64) -> Self {
+        Prediction {
+            max_codes,
+            visible_percent,
+            threshold_codes: crate::analysis::VISIBLE_STEP_CODES,
+        }
+    }
+}
+
+impl EffectDecision {
+    /// An `auto` decision of the scene analysis.
+    pub(crate) fn auto(applied: bool, reason: String, prediction: Prediction) -> Self {
+        EffectDecision { requested: Effect::Auto, applied, reason, prediction: Some(prediction) }
+    }
+
+    /// The decision for an explicit `on` or `off`; `None` for `auto`.
+    pub(crate) fn forced(requested: Effect) -> Option<Self> {
+        match requested {
+            Effect::On => Some(EffectDecision {
+                requested,
+                applied: true,
+                reason: "requested".into(),
+                prediction: None,
+            }),
+            Effect::Off => Some(EffectDecision {
+                requested,
+                applied: false,
+                reason: "not requested".into(),
+                prediction: None,
+            }),
+            Effect::Auto => None,
+        }
+    }
 }
 
 /// The decisions for the three effects.
@@ -53,11 +104,12 @@ pub struct SceneFacts {
 }
 
 fn decide_one(requested: Effect, auto: (bool, String)) -> EffectDecision {
-    match requested {
-        Effect::On => EffectDecision { requested, applied: true, reason: "requested".into() },
-        Effect::Off => EffectDecision { requested, applied: false, reason: "not requested".into() },
-        Effect::Auto => EffectDecision { requested, applied: auto.0, reason: auto.1 },
-    }
+    EffectDecision::forced(requested).unwrap_or(EffectDecision {
+        requested,
+        applied: auto.0,
+        reason: auto.1,
+        prediction: None,
+    })
 }
 
 /// Decide the three effects by pcond's rules (`check2do`).

@@ -30,6 +30,7 @@
 //! # Ok::<(), vismatch_pipeline::PipelineError>(())
 //! ```
 
+pub mod analysis;
 pub mod census;
 pub mod config;
 pub mod display;
@@ -38,6 +39,7 @@ pub mod fovea;
 mod num;
 mod operator;
 pub mod report;
+mod stages;
 pub mod view;
 
 pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations};

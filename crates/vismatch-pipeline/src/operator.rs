@@ -5,20 +5,18 @@
 use crate::census::{self, Census};
 use crate::config::{Compat, Config, ConfigError, Contrast};
 use crate::display::{self, ColorError, Mat3, IDENTITY};
-use crate::effects::{self, SceneFacts};
+use crate::effects::{self, EffectsPlan, SceneFacts};
 use crate::fovea::{foveal_size, FoveaRule, FovealImage};
 use crate::num::{floor_index, to_f32};
 use crate::report::{
     ms_since, ContrastReport, DisplayReport, FoveaReport, InputReport, LuminanceReport, Report,
     Timings,
 };
+use crate::stages::{self, EffectRun, TrialTime};
 use crate::view::{default_view, View, ViewError, ViewOptions, ViewSource};
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
 use std::time::Instant;
-use vismatch_acuity::LevelRule;
-use vismatch_color::{Mesopic, ScotopicModel};
-use vismatch_glare::{VeilParams, VeilWeight};
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
     HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
@@ -285,71 +283,80 @@ pub fn run(
     };
     let mut fovea = fovea;
 
-    // Which effects to simulate, from the histogram before the veil
-    // (pcond's order: `comphist`, then `check2do`).
+    // Which effects to simulate, and the effects themselves, in the paper's
+    // order. pcond's mode decides all three from the histogram before the veil
+    // (pcond's order: `comphist`, then `check2do`); the paper mode decides each
+    // by what it would visibly change, just before it would run.
     let prelim = build_histogram(&fovea.luminance, &inputs, &spec)?;
-    let facts = scene_facts(prelim.as_ref(), &view, w, h, config.compat);
-    let plan = effects::plan(config.veil, config.acuity, config.color, &facts);
-    timings.analysis = Some(ms_since(t));
-    for (name, d) in [("veil", &plan.veil), ("acuity", &plan.acuity), ("colour", &plan.color)] {
-        decisions.push(format!("{name}: {}", d.reason));
-    }
-
+    let mut time = TrialTime { analysis_ms: ms_since(t), effect_ms: None };
+    let run = EffectRun {
+        config,
+        coef,
+        display,
+        encoding,
+        src_primaries,
+        inputs: &inputs,
+        spec: &spec,
+        ppd: pixels_per_degree_grid(&view, w, h, fovea.width, fovea.height),
+    };
+    let pcond_plan = (config.compat == Compat::Pcond).then(|| {
+        let facts = scene_facts(prelim.as_ref(), &view, w, h, config.compat);
+        effects::plan(config.veil, config.acuity, config.color, &facts)
+    });
     // Veil (eq 9-12): on the foveal adaptation samples and on every pixel.
-    if plan.veil.applied {
+    let (veil_d, foveal_veil) = match &pcond_plan {
+        Some(p) => (p.veil.clone(), None),
+        None => stages::veil_paper(&run, &fovea, &pixels, &lum, &mut time)?,
+    };
+    decisions.push(format!("veil: {}", veil_d.reason));
+    if veil_d.applied {
         let t = Instant::now();
-        let mut params = match config.compat {
-            Compat::Paper => VeilParams::PAPER,
-            Compat::Pcond => VeilParams::PCOND,
-        };
-        params.weight = if config.veil_exact { VeilWeight::Exact } else { VeilWeight::Paper };
-        let colors = fovea.colors();
-        let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
-        let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
-        fovea.set_colors(&adapted, coef);
-        vismatch_glare::apply_to_picture(&mut pixels, &veil, fovea.width, fovea.height, &params)?;
+        run.apply_veil(&mut fovea, &mut pixels, foveal_veil)?;
         timings.veil = Some(ms_since(t));
     }
     // Acuity (eq 15), from the adaptation (veil included), never the pixel.
-    if plan.acuity.applied {
-        let t = Instant::now();
-        let ppd = pixels_per_degree_grid(&view, w, h, fovea.width, fovea.height);
-        let rule = match config.compat {
-            Compat::Paper => LevelRule::Paper,
-            Compat::Pcond => LevelRule::Pcond,
-        };
-        pixels = vismatch_acuity::blur_to_acuity_with(
-            pixels.view(),
-            &fovea.luminance,
-            &ppd,
-            fovea.width,
-            fovea.height,
-            rule,
-        )?;
-        timings.acuity = Some(ms_since(t));
-    }
+    let acuity_d = match &pcond_plan {
+        Some(p) => {
+            if p.acuity.applied {
+                let t = Instant::now();
+                pixels = run.blur(&fovea, &pixels)?;
+                timings.acuity = Some(ms_since(t));
+            }
+            p.acuity.clone()
+        }
+        None => {
+            let mut at = TrialTime::default();
+            let (d, blurred) = stages::acuity_paper(&run, &fovea, &pixels, &mut at)?;
+            if let Some(b) = blurred {
+                pixels = b;
+            }
+            time.analysis_ms += at.analysis_ms;
+            timings.acuity = at.effect_ms;
+            d
+        }
+    };
+    decisions.push(format!("acuity: {}", acuity_d.reason));
     // Mesopic colour loss (eq 13).
-    if plan.color.applied {
-        let t = Instant::now();
-        let (m, to_xyz) = match (config.compat, encoding) {
-            (Compat::Paper, ColorEncoding::Xyz) => (Mesopic::paper(), IDENTITY),
-            (Compat::Pcond, ColorEncoding::Xyz) => {
-                (Mesopic { scotopic: ScotopicModel::XyzPcond, ..Mesopic::pcond() }, IDENTITY)
+    let color_d = match &pcond_plan {
+        Some(p) => {
+            if p.color.applied {
+                let t = Instant::now();
+                run.mesopic(&fovea, &mut pixels)?;
+                timings.color = Some(ms_since(t));
             }
-            (compat, _) => {
-                let m = if compat == Compat::Paper { Mesopic::paper() } else { Mesopic::pcond() };
-                (m, vismatch_color::rgb_to_xyz(&display::chromaticities(src_primaries))?)
-            }
-        };
-        vismatch_color::apply_mesopic(
-            &mut pixels,
-            coef,
-            &to_xyz,
-            Some((&fovea.luminance, fovea.width, fovea.height)),
-            &m,
-        )?;
-        timings.color = Some(ms_since(t));
-    }
+            p.color.clone()
+        }
+        None => {
+            let mut ct = TrialTime::default();
+            let d = stages::color_paper(&run, &fovea, &mut pixels, &mut ct)?;
+            time.analysis_ms += ct.analysis_ms;
+            timings.color = ct.effect_ms;
+            d
+        }
+    };
+    decisions.push(format!("colour: {}", color_d.reason));
+    timings.analysis = Some(time.analysis_ms);
+    let plan = EffectsPlan { veil: veil_d, acuity: acuity_d, color: color_d };
     // Statistics describe the picture as read: take them from `lum` (which
     // they reorder) before an effect makes it stale, or after the map pass.
     let mut stats = None;
@@ -438,7 +445,7 @@ pub fn run(
 }
 
 /// What the histogram counts besides the foveal samples.
-struct HistogramInputs {
+pub(crate) struct HistogramInputs {
     /// Weight of each foveal sample (1, or pcond's centre weighting).
     weights: Vec<f64>,
     /// pcond's full-resolution point samples, cd/m².
@@ -451,7 +458,7 @@ struct HistogramInputs {
 /// nothing is above the floor. Bounds come from every sample (foveal and
 /// point samples, as pcond's `comphist`); point samples weigh as much as the
 /// foveal samples together; fixations make up their share.
-fn build_histogram(
+pub(crate) fn build_histogram(
     la: &[f64],
     inputs: &HistogramInputs,
     spec: &HistogramSpec,
@@ -587,7 +594,7 @@ fn scene_facts(
 
 /// The histogram adjustment, or the linear operator where it is asked for or
 /// the scene needs no compression (DESIGN §1.8, §1.11).
-fn choose_mapping(
+pub(crate) fn choose_mapping(
     histogram: &LogHistogram,
     config: &Config,
     display: &DisplayRange,
@@ -690,7 +697,7 @@ fn choose_mapping(
 }
 
 /// cd/m² per raw unit of a white (R = G = B) or Y value.
-fn coef_norm(coef: [f64; 3]) -> f64 {
+pub(crate) fn coef_norm(coef: [f64; 3]) -> f64 {
     coef[0] + coef[1] + coef[2]
 }
 
@@ -731,43 +738,92 @@ pub fn map_pixels(
     lum_out: [f32; 3],
     target: Target,
 ) {
-    let (ld_min, ld_max) = (display.ld_min(), display.ld_max());
+    let px_map = PixelMap::new(mapping, display, coef, m, lum_out, target);
     let w = pixels.dim().1;
-    let mf: [[f32; 3]; 3] = m.map(|r| r.map(to_f32));
-    let k = coef_norm(coef);
     pixels.axis_iter_mut(Axis(0)).into_par_iter().zip(lum.par_chunks(w.max(1))).for_each(
         |(mut row, lrow)| {
             for (mut px, &l) in row.outer_iter_mut().zip(lrow) {
-                let lw = f64::from(l);
-                // Below the histogram's floor the curve gives Ldmin, i.e. black.
-                let mult = if lw <= 0.0 {
-                    0.0
-                } else {
-                    let v = mapping.display_value(lw, ld_min, ld_max);
-                    // Scale the colour so its luminance, in display-relative
-                    // units, is v: pcond's `mapscan`.
-                    let mult = v.max(0.0) * k / lw;
-                    if mult.is_finite() {
-                        mult
-                    } else {
-                        0.0
-                    }
-                };
-                let mult = to_f32(mult);
-                let c = [px[0], px[1], px[2]].map(|v| v * mult);
-                let mut o = [0.0f32; 3];
-                for (i, oi) in o.iter_mut().enumerate() {
-                    *oi = mf[i][0] * c[0] + mf[i][1] * c[1] + mf[i][2] * c[2];
-                }
-                if target == Target::Srgb {
-                    o = display::clip_toward_grey(o, lum_out);
-                }
+                let o = px_map.map([px[0], px[1], px[2]], f64::from(l));
                 for (i, oi) in o.iter().enumerate() {
-                    px[i] = if oi.is_finite() { *oi } else { 0.0 };
+                    px[i] = *oi;
                 }
             }
         },
     );
+}
+
+/// The per-pixel part of [`map_pixels`], shared with the scene analysis so
+/// that its predictions go through exactly the output path.
+#[derive(Clone, Copy)]
+pub(crate) struct PixelMap<'a> {
+    mapping: &'a Mapping,
+    ld_min: f64,
+    ld_max: f64,
+    k: f64,
+    mf: [[f32; 3]; 3],
+    lum_out: [f32; 3],
+    target: Target,
+}
+
+impl<'a> PixelMap<'a> {
+    pub(crate) fn new(
+        mapping: &'a Mapping,
+        display: &DisplayRange,
+        coef: [f64; 3],
+        m: &Mat3,
+        lum_out: [f32; 3],
+        target: Target,
+    ) -> Self {
+        PixelMap {
+            mapping,
+            ld_min: display.ld_min(),
+            ld_max: display.ld_max(),
+            k: coef_norm(coef),
+            mf: m.map(|r| r.map(to_f32)),
+            lum_out,
+            target,
+        }
+    }
+
+    /// Display-relative value of world luminance `lw` (0 for no light).
+    #[inline]
+    pub(crate) fn display_value(&self, lw: f64) -> f64 {
+        if lw > 0.0 {
+            self.mapping.display_value(lw, self.ld_min, self.ld_max)
+        } else {
+            0.0
+        }
+    }
+
+    /// The output of one pixel of raw colour `px` and world luminance `lw`.
+    #[inline]
+    pub(crate) fn map(&self, px: [f32; 3], lw: f64) -> [f32; 3] {
+        // Below the histogram's floor the curve gives Ldmin, i.e. black.
+        let mult = if lw <= 0.0 {
+            0.0
+        } else {
+            let v = self.mapping.display_value(lw, self.ld_min, self.ld_max);
+            // Scale the colour so its luminance, in display-relative
+            // units, is v: pcond's `mapscan`.
+            let mult = v.max(0.0) * self.k / lw;
+            if mult.is_finite() {
+                mult
+            } else {
+                0.0
+            }
+        };
+        let mult = to_f32(mult);
+        let c = px.map(|v| v * mult);
+        let mf = &self.mf;
+        let mut o = [0.0f32; 3];
+        for (i, oi) in o.iter_mut().enumerate() {
+            *oi = mf[i][0] * c[0] + mf[i][1] * c[1] + mf[i][2] * c[2];
+        }
+        if self.target == Target::Srgb {
+            o = display::clip_toward_grey(o, self.lum_out);
+        }
+        o.map(|v| if v.is_finite() { v } else { 0.0 })
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,372 @@
+//! Scene analysis for `auto` effects in the paper mode: decide each human-vision effect by what
+//! it would visibly do to the output, in 8-bit sRGB code values, and say why.
+//!
+//! pcond's `check2do` rules (kept for `--compat pcond` in [`crate::effects`]) look at the
+//! scene's range and its 5th-percentile luminance. They simulate a veil on every scene wider
+//! than 90:1, whether or not a bright source is near anything dark, and miss the blur and the
+//! colour loss of a dark region smaller than 5% of the view. Here each effect is predicted
+//! where it acts, through the same tone curve and display encoding as the output, and skipped
+//! only when no pixel would change by more than [`VISIBLE_STEP_CODES`]:
+//!
+//! - **Veil** (eq 9-12): the veil of the foveal samples (the O(n²) sum, kept for the veil stage
+//!   when it applies). Each cell's darkest to brightest pixel luminance is mapped with and
+//!   without the veil interpolated from its neighbourhood (the least and the most of it), with
+//!   the tone curves of the veiled and unveiled adaptation histograms, and through each
+//!   cell's most saturated channel; the largest code change is the prediction. Skipping saves
+//!   the picture pass and everything it would change downstream. (Rigorous bounds on the veil
+//!   from a quadtree cost, on an 83×62 grid, half the exact sum at a 2× looser upper bound,
+//!   measured: not worth it, so the sum itself is what the analysis pays.)
+//! - **Acuity** (eq 15): the filter's own test first ([`vismatch_acuity::blur_sizes`]: is the
+//!   eye's acuity R(La) below the picture's Nyquist limit ppd/2 anywhere?). If it is, the blur
+//!   runs where it acts and its code change is measured; the result is kept when applied.
+//! - **Colour** (eq 13, §5.2): no adaptation sample below the top of the mesopic range means no
+//!   change at all; otherwise the ramp runs and its code change is measured, kept when applied.
+
+use crate::census::pixel_luminance;
+use crate::effects::{EffectDecision, Prediction};
+use crate::fovea::FovealImage;
+use crate::num::to_f32;
+use crate::operator::PixelMap;
+use ndarray::{Array3, Axis};
+use rayon::prelude::*;
+use vismatch_histogram::DisplayRange;
+
+/// The visibility threshold, in 8-bit sRGB code values: an effect whose predicted change stays
+/// at or below one code value is skipped. One code is the smallest change an 8-bit output can
+/// carry, and it is below the display viewer's own threshold everywhere on the display: the
+/// Table 1 JND ΔLt(Ld) at the display luminance Ld, expressed in code values, is at least
+/// [`MIN_DISPLAY_JND_CODES`] on the default 1-100 cd/m² display (each reason states it at the
+/// level concerned). Skipping below it keeps the promise of the tests: forcing a skipped effect
+/// on moves no pixel by more than rounding.
+pub const VISIBLE_STEP_CODES: f64 = 1.0;
+
+/// The smallest Table 1 JND on the default display (Ldmax 100 cd/m², range 100:1), in 8-bit
+/// sRGB code values: ΔLt(Ld)/(Ldmax − Ldmin) through the sRGB encoding (a step down where a
+/// step up would leave the display), least over the display's levels: 4.68 codes at display
+/// value 0.146 (Ld = 15.5 cd/m²), checked by the unit test
+/// `display_jnd_exceeds_one_code_everywhere`.
+pub const MIN_DISPLAY_JND_CODES: f64 = 4.6;
+
+/// Luminances tried between the darkest and brightest pixel of a foveal cell when predicting
+/// the veil's change (log-spaced, ends included): the code change need not be monotonic in the
+/// pixel's luminance, since the tone curve is steepest where the histogram is densest.
+const VEIL_PROBES: usize = 5;
+
+/// Entries of the table behind [`code`], uniform in linear light over [0, 1].
+const CODE_TABLE: usize = 4096;
+
+/// 255 · sRGB(i / (CODE_TABLE − 1)) for every entry, from the output path's own encoder.
+fn code_table() -> &'static [f64] {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..CODE_TABLE)
+            .map(|i| {
+                let v = i as f64 / (CODE_TABLE - 1) as f64;
+                255.0 * f64::from(vismatch_io::srgb_encode(to_f32(v)))
+            })
+            .collect()
+    })
+}
+
+/// Codes of a display-relative linear value, unrounded: 255 · sRGB(v), interpolated linearly in
+/// a table of [`CODE_TABLE`] entries (within 0.005 code values of the encoder: the table step is
+/// 2.4·10⁻⁴, and the worst error is at the kink where the sRGB curve leaves its linear segment).
+/// NaN and values ≤ 0 give 0, values ≥ 1 give 255.
+fn code(v: f64) -> f64 {
+    if v.is_nan() || v <= 0.0 {
+        return 0.0;
+    }
+    let t = code_table();
+    let x = v.min(1.0) * (CODE_TABLE - 1) as f64;
+    let i = crate::num::floor_index(x).min(CODE_TABLE - 2);
+    let f = x - i as f64;
+    t[i] + f * (t[i + 1] - t[i])
+}
+
+/// The display JND at display-relative value `v`, in code values (Table 1 at Ld).
+pub(crate) fn display_jnd_codes(v: f64, display: &DisplayRange) -> f64 {
+    let (lo, hi) = (display.ld_min(), display.ld_max());
+    let v = v.clamp(0.0, 1.0);
+    let ld = lo + v * (hi - lo);
+    let dv = vismatch_tvi::threshold(ld) / (hi - lo);
+    // Near white the step up leaves the display; the step down is the visible one.
+    if v + dv <= 1.0 {
+        code(v + dv) - code(v)
+    } else {
+        code(v) - code(v - dv)
+    }
+}
+
+/// Per foveal (box-filter) cell: the darkest and brightest pixel luminance and the largest
+/// ratio of an output channel to the output luminance (how far a saturated colour's brightest
+/// channel runs ahead of its luminance).
+pub(crate) struct CellStats {
+    min: Vec<f64>,
+    max: Vec<f64>,
+    sat: Vec<f64>,
+}
+
+/// One pass over the picture for [`CellStats`]; `lum` is the per-pixel luminance and `to_srgb`
+/// the matrix to linear sRGB, `k` the luminance of raw white.
+pub(crate) fn cell_stats(
+    pixels: &Array3<f32>,
+    lum: &[f32],
+    fw: usize,
+    fh: usize,
+    to_srgb: &[[f64; 3]; 3],
+    k: f64,
+) -> CellStats {
+    let (h, w, _) = pixels.dim();
+    let cell_of = |p: usize, n: usize, g: usize| -> usize {
+        crate::num::floor_index((p as f64 + 0.5) * g as f64 / n as f64).min(g - 1)
+    };
+    let cols: Vec<usize> = (0..w).map(|x| cell_of(x, w, fw)).collect();
+    let rows: Vec<(f64, f64, f64)> = (0..fh * fw).map(|_| (f64::INFINITY, 0.0, 1.0)).collect();
+    let bands: Vec<Vec<(f64, f64, f64)>> = (0..fh)
+        .into_par_iter()
+        .map(|cy| {
+            let mut acc = rows[cy * fw..(cy + 1) * fw].to_vec();
+            for y in (0..h).filter(|&y| cell_of(y, h, fh) == cy) {
+                let row = pixels.index_axis(Axis(0), y);
+                for (x, px) in row.outer_iter().enumerate() {
+                    let l = f64::from(lum[y * w + x]);
+                    let a = &mut acc[cols[x]];
+                    a.0 = a.0.min(l);
+                    a.1 = a.1.max(l);
+                    if l > 0.0 {
+                        let rgb = [px[0], px[1], px[2]].map(|v| f64::from(v.max(0.0)));
+                        let top = to_srgb
+                            .iter()
+                            .map(|r| r[0] * rgb[0] + r[1] * rgb[1] + r[2] * rgb[2])
+                            .fold(0.0f64, f64::max);
+                        let s = top * k / l;
+                        if s.is_finite() {
+                            a.2 = a.2.max(s);
+                        }
+                    }
+                }
+            }
+            acc
+        })
+        .collect();
+    let flat: Vec<(f64, f64, f64)> = bands.into_iter().flatten().collect();
+    CellStats {
+        min: flat.iter().map(|c| if c.0.is_finite() { c.0 } else { 0.0 }).collect(),
+        max: flat.iter().map(|c| c.1).collect(),
+        sat: flat.iter().map(|c| c.2).collect(),
+    }
+}
+
+/// The tone curves the veil prediction compares: of the adaptation histogram without the veil
+/// and with it.
+pub(crate) struct VeilCurves<'a> {
+    /// The picture's own curve.
+    pub(crate) off: PixelMap<'a>,
+    /// With the veil in the adaptation samples.
+    pub(crate) on: PixelMap<'a>,
+}
+
+/// Display value of a grey of luminance `l` under `m`, a channel `sat` times brighter.
+fn channel(m: &PixelMap<'_>, l: f64, sat: f64) -> f64 {
+    if l <= 0.0 {
+        return 0.0;
+    }
+    (m.display_value(l) * sat).clamp(0.0, 1.0)
+}
+
+/// Predict the veil's largest change in code values over the foveal cells.
+#[allow(clippy::too_many_arguments, reason = "the prediction's inputs, each a different kind")]
+pub(crate) fn predict_veil(
+    fovea: &FovealImage,
+    stats: &CellStats,
+    veil: &[[f32; 3]],
+    coef: [f64; 3],
+    direct: f64,
+    curves: &VeilCurves<'_>,
+    display: &DisplayRange,
+) -> EffectDecision {
+    let (fw, fh) = (fovea.width, fovea.height);
+    let lum = |c: [f32; 3]| {
+        (coef[0] * f64::from(c[0]) + coef[1] * f64::from(c[1]) + coef[2] * f64::from(c[2])).max(0.0)
+    };
+    let lv: Vec<f64> = veil.iter().map(|&c| lum(c)).collect();
+    // Each cell's pixels take veil interpolated from its own and its neighbours' centres.
+    let around = |v: &[f64], k: usize, pick: fn(f64, f64) -> f64, init: f64| -> f64 {
+        let (x, y) = (k % fw, k / fw);
+        let mut a = init;
+        for yy in y.saturating_sub(1)..=(y + 1).min(fh - 1) {
+            for xx in x.saturating_sub(1)..=(x + 1).min(fw - 1) {
+                a = pick(a, v[yy * fw + xx]);
+            }
+        }
+        a
+    };
+    let per_cell: Vec<(f64, f64, f64)> = (0..fw * fh)
+        .into_par_iter()
+        .map(|k| {
+            let (lv_lo, lv_hi) =
+                (around(&lv, k, f64::min, f64::INFINITY), around(&lv, k, f64::max, 0.0));
+            let (l0, l1) = (stats.min[k], stats.max[k].max(stats.min[k]));
+            let mut worst = (0.0f64, 0.0f64, 0.0f64);
+            for p in 0..VEIL_PROBES {
+                let t = p as f64 / (VEIL_PROBES - 1) as f64;
+                let l = if l0 > 0.0 { l0 * (l1 / l0).powf(t) } else { l1 * t };
+                let sat_k = stats.sat[k];
+                for sat in [1.0, sat_k].into_iter().take(if sat_k > 1.001 { 2 } else { 1 }) {
+                    let before = code(channel(&curves.off, l, sat));
+                    for v in [lv_lo, lv_hi] {
+                        let after = code(channel(&curves.on, direct * l + v, sat));
+                        let d = (after - before).abs();
+                        if d > worst.0 {
+                            worst = (d, l, channel(&curves.off, l, 1.0));
+                        }
+                    }
+                }
+            }
+            worst
+        })
+        .collect();
+    let (mut best_k, mut best) = (0, (0.0, 0.0, 0.0));
+    for (k, c) in per_cell.iter().enumerate() {
+        if c.0 > best.0 {
+            (best_k, best) = (k, *c);
+        }
+    }
+    let over = per_cell.iter().filter(|c| c.0 > VISIBLE_STEP_CODES).count();
+    let la = fovea.luminance[best_k];
+    let ratio = if la > 0.0 { lv[best_k] / la } else { 0.0 };
+    let jnd = display_jnd_codes(best.2, display);
+    let predicted = best.0;
+    let area = 100.0 * over as f64 / (fw * fh) as f64;
+    let applied = predicted > VISIBLE_STEP_CODES;
+    let reason = if applied {
+        format!(
+            "applied: the veil would change the picture by up to {predicted:.1} code values \
+             (up to {:.1}% of the local adaptation {la:.3e} cd/m²), more than the visibility \
+             threshold of {VISIBLE_STEP_CODES} on {area:.1}% of the view (the display's JND \
+             there is {jnd:.1} codes)",
+            100.0 * ratio
+        )
+    } else {
+        format!(
+            "skipped: the largest predicted change is {predicted:.2} code values (veil up to \
+             {:.2}% of the local adaptation {la:.3e} cd/m²), within the visibility threshold \
+             of {VISIBLE_STEP_CODES} code value (the display's JND there is {jnd:.1} codes)",
+            100.0 * ratio
+        )
+    };
+    EffectDecision::auto(applied, reason, Prediction::new(predicted, area))
+}
+
+/// What one effect did to the output: the largest change and how many pixels changed by more
+/// than [`VISIBLE_STEP_CODES`], from the pixels the effect touched (bitwise different); counts
+/// are estimates for the whole picture when only some rows were measured.
+pub(crate) struct Change {
+    /// Largest change of any channel, code values.
+    pub(crate) max_codes: f64,
+    /// Pixels changed by more than the threshold.
+    pub(crate) over: usize,
+    /// Pixels the effect touched at all.
+    pub(crate) touched: usize,
+    /// Display value (unchanged picture) where the change is largest.
+    pub(crate) at_value: f64,
+}
+
+/// Rows a first, quick [`measure`] looks at: one in this many. When even they show a visible
+/// change the effect is applied and the figures are those of the sampled rows; otherwise every
+/// row is measured, so a skip rests on every pixel.
+pub(crate) const MEASURE_ROW_STRIDE: usize = 4;
+
+/// Compare `before` and `after` through the output path `m`: first on every
+/// [`MEASURE_ROW_STRIDE`]th row, then, unless that already shows a visible change, on all.
+/// Returns the change and whether it comes from the sampled rows only.
+pub(crate) fn measure(
+    before: &Array3<f32>,
+    after: &Array3<f32>,
+    m: &PixelMap<'_>,
+    c: [f32; 3],
+) -> (Change, bool) {
+    let quick = measure_rows(before, after, m, c, MEASURE_ROW_STRIDE);
+    if quick.max_codes > VISIBLE_STEP_CODES {
+        return (quick, true);
+    }
+    (measure_rows(before, after, m, c, 1), false)
+}
+
+/// [`measure`] over every `stride`th row; counts scaled to the whole picture.
+fn measure_rows(
+    before: &Array3<f32>,
+    after: &Array3<f32>,
+    m: &PixelMap<'_>,
+    c: [f32; 3],
+    stride: usize,
+) -> Change {
+    let rows: Vec<(f64, usize, usize, f64)> = before
+        .axis_iter(Axis(0))
+        .into_par_iter()
+        .zip(after.axis_iter(Axis(0)).into_par_iter())
+        .enumerate()
+        .filter(|(y, _)| y % stride == 0)
+        .map(|(_, (b, a))| {
+            let mut acc = (0.0f64, 0usize, 0usize, 0.0f64);
+            for (pb, pa) in b.outer_iter().zip(a.outer_iter()) {
+                let (pb, pa) = ([pb[0], pb[1], pb[2]], [pa[0], pa[1], pa[2]]);
+                if pb.map(f32::to_bits) == pa.map(f32::to_bits) {
+                    continue;
+                }
+                acc.2 += 1;
+                let ob = m.map(pb, f64::from(pixel_luminance(pb, c)));
+                let oa = m.map(pa, f64::from(pixel_luminance(pa, c)));
+                let d = (0..3)
+                    .map(|i| (code(f64::from(oa[i])) - code(f64::from(ob[i]))).abs())
+                    .fold(0.0f64, f64::max);
+                if d > VISIBLE_STEP_CODES {
+                    acc.1 += 1;
+                }
+                if d > acc.0 {
+                    let y = [0.2126, 0.7152, 0.0722];
+                    acc.0 = d;
+                    acc.3 = (0..3).map(|i| y[i] * f64::from(ob[i])).sum();
+                }
+            }
+            acc
+        })
+        .collect();
+    let mut out = Change { max_codes: 0.0, over: 0, touched: 0, at_value: 0.0 };
+    for r in rows {
+        out.over += r.1 * stride;
+        out.touched += r.2 * stride;
+        if r.0 > out.max_codes {
+            out.max_codes = r.0;
+            out.at_value = r.3;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn display_jnd_exceeds_one_code_everywhere() {
+        let d = DisplayRange::new(100.0, 100.0).unwrap();
+        let least = (0..=1000)
+            .map(|i| display_jnd_codes(f64::from(i) / 1000.0, &d))
+            .fold(f64::INFINITY, f64::min);
+        assert!(least >= MIN_DISPLAY_JND_CODES, "least JND {least} codes");
+        assert!(least > VISIBLE_STEP_CODES, "one code is below the JND: {least}");
+    }
+
+    #[test]
+    fn codes_follow_srgb() {
+        assert_eq!(code(0.0), 0.0, "black");
+        assert_eq!(code(f64::NAN), 0.0, "NaN is black");
+        assert!((code(1.0) - 255.0).abs() < 1e-3, "white");
+        for i in 0..=20_000 {
+            let v = f64::from(i) / 20_000.0;
+            let exact = 255.0 * f64::from(vismatch_io::srgb_encode(to_f32(v)));
+            assert!((code(v) - exact).abs() < 0.005, "code({v}) = {} vs {exact}", code(v));
+        }
+    }
+}

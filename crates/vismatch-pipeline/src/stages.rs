@@ -1,0 +1,342 @@
+//! The three human-vision effects as the operator runs them (veil, acuity, colour, in the
+//! paper's §6 order), and the paper mode's `auto` decisions, which need to run them where they
+//! act to measure what they change.
+
+use crate::analysis::{self, CellStats, Change, VeilCurves, VISIBLE_STEP_CODES};
+use crate::config::{Compat, Config, Contrast};
+use crate::display::{self, IDENTITY};
+use crate::effects::{EffectDecision, Prediction};
+use crate::fovea::FovealImage;
+use crate::num::to_f32;
+use crate::operator::{
+    build_histogram, choose_mapping, coef_norm, output_space, HistogramInputs, Mapping,
+    PipelineError, PixelMap, Target,
+};
+use crate::report::{ms_since, ContrastReport};
+use ndarray::Array3;
+use std::time::Instant;
+use vismatch_acuity::LevelRule;
+use vismatch_color::{Mesopic, ScotopicModel};
+use vismatch_glare::{VeilParams, VeilWeight};
+use vismatch_histogram::{DisplayRange, HistogramSpec, LogHistogram};
+use vismatch_io::{ColorEncoding, Primaries};
+
+/// What the effects need of the run, shared by the three.
+pub(crate) struct EffectRun<'a> {
+    pub(crate) config: &'a Config,
+    pub(crate) coef: [f64; 3],
+    pub(crate) display: DisplayRange,
+    pub(crate) encoding: ColorEncoding,
+    pub(crate) src_primaries: Primaries,
+    pub(crate) inputs: &'a HistogramInputs,
+    pub(crate) spec: &'a HistogramSpec,
+    /// Pixels per degree on the foveal grid (for the blur).
+    pub(crate) ppd: Vec<f64>,
+}
+
+impl EffectRun<'_> {
+    /// The veil's constants for the mode.
+    pub(crate) fn veil_params(&self) -> VeilParams {
+        let mut params = match self.config.compat {
+            Compat::Paper => VeilParams::PAPER,
+            Compat::Pcond => VeilParams::PCOND,
+        };
+        params.weight = if self.config.veil_exact { VeilWeight::Exact } else { VeilWeight::Paper };
+        params
+    }
+
+    /// The veil (eq 9-12) on the adaptation samples and every pixel; `veil` the foveal veil
+    /// when the analysis has computed it already.
+    pub(crate) fn apply_veil(
+        &self,
+        fovea: &mut FovealImage,
+        pixels: &mut Array3<f32>,
+        veil: Option<Vec<[f32; 3]>>,
+    ) -> Result<(), PipelineError> {
+        let params = self.veil_params();
+        let colors = fovea.colors();
+        let veil = match veil {
+            Some(v) => v,
+            None => vismatch_glare::veil(&fovea.direction, &colors, &params)?,
+        };
+        let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
+        fovea.set_colors(&adapted, self.coef);
+        vismatch_glare::apply_to_picture(pixels, &veil, fovea.width, fovea.height, &params)?;
+        Ok(())
+    }
+
+    /// The acuity filter (eq 15) from the adaptation (veil included), never the pixel.
+    pub(crate) fn blur(
+        &self,
+        fovea: &FovealImage,
+        pixels: &Array3<f32>,
+    ) -> Result<Array3<f32>, PipelineError> {
+        let rule = match self.config.compat {
+            Compat::Paper => LevelRule::Paper,
+            Compat::Pcond => LevelRule::Pcond,
+        };
+        Ok(vismatch_acuity::blur_to_acuity_with(
+            pixels.view(),
+            &fovea.luminance,
+            &self.ppd,
+            fovea.width,
+            fovea.height,
+            rule,
+        )?)
+    }
+
+    /// Mesopic colour loss (eq 13) in place.
+    pub(crate) fn mesopic(
+        &self,
+        fovea: &FovealImage,
+        pixels: &mut Array3<f32>,
+    ) -> Result<(), PipelineError> {
+        let (m, to_xyz) = match (self.config.compat, self.encoding) {
+            (Compat::Paper, ColorEncoding::Xyz) => (Mesopic::paper(), IDENTITY),
+            (Compat::Pcond, ColorEncoding::Xyz) => {
+                (Mesopic { scotopic: ScotopicModel::XyzPcond, ..Mesopic::pcond() }, IDENTITY)
+            }
+            (compat, _) => {
+                let m = if compat == Compat::Paper { Mesopic::paper() } else { Mesopic::pcond() };
+                (m, vismatch_color::rgb_to_xyz(&display::chromaticities(self.src_primaries))?)
+            }
+        };
+        vismatch_color::apply_mesopic(
+            pixels,
+            self.coef,
+            &to_xyz,
+            Some((&fovea.luminance, fovea.width, fovea.height)),
+            &m,
+        )?;
+        Ok(())
+    }
+
+    /// The tone curve the run would use with adaptation samples `la`: what the analysis maps
+    /// its predictions through.
+    fn mapping_for(&self, la: &[f64]) -> Result<Mapping, PipelineError> {
+        let hg: Option<LogHistogram> = match &self.config.precomputed_histogram {
+            Some(rows) => Some(LogHistogram::from_precomputed(rows, self.spec)?),
+            None => build_histogram(la, self.inputs, self.spec)?,
+        };
+        let Some(hg) = hg else { return Ok(Mapping::Black) };
+        let mut contrast = ContrastReport::new(Contrast::Human, self.config.compat, 0);
+        let mut discard = Vec::new();
+        choose_mapping(&hg, self.config, &self.display, self.coef, &mut contrast, &mut discard)
+    }
+
+    /// The output path to 8-bit sRGB for `mapping` (whatever the run's own target).
+    fn srgb<'m>(&self, mapping: &'m Mapping) -> Result<PixelMap<'m>, PipelineError> {
+        let (m, _, lum_out) = output_space(self.encoding, self.src_primaries, Target::Srgb)?;
+        Ok(PixelMap::new(mapping, &self.display, self.coef, &m, lum_out, Target::Srgb))
+    }
+
+    /// The coefficients as the per-pixel luminance uses them.
+    fn coef_f32(&self) -> [f32; 3] {
+        self.coef.map(to_f32)
+    }
+}
+
+/// The paper mode's `auto` veil decision ([`crate::analysis::predict_veil`]), and the foveal
+/// veil it computed, for the veil stage to reuse when it applies it. `lum` is the per-pixel
+/// luminance of the picture as read.
+pub(crate) fn decide_veil(
+    run: &EffectRun<'_>,
+    fovea: &FovealImage,
+    pixels: &Array3<f32>,
+    lum: &[f32],
+) -> Result<(EffectDecision, Vec<[f32; 3]>), PipelineError> {
+    let params = run.veil_params();
+    let colors = fovea.colors();
+    let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
+    let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
+    let mut veiled = fovea.clone();
+    veiled.set_colors(&adapted, run.coef);
+    let (off, on) = (run.mapping_for(&fovea.luminance)?, run.mapping_for(&veiled.luminance)?);
+    let curves = VeilCurves { off: run.srgb(&off)?, on: run.srgb(&on)? };
+    let (to_srgb, _, _) = output_space(run.encoding, run.src_primaries, Target::Srgb)?;
+    let stats: CellStats =
+        analysis::cell_stats(pixels, lum, fovea.width, fovea.height, &to_srgb, coef_norm(run.coef));
+    let d = analysis::predict_veil(
+        fovea,
+        &stats,
+        &veil,
+        run.coef,
+        params.direct_fraction,
+        &curves,
+        &run.display,
+    );
+    Ok((d, veil))
+}
+
+/// The veil of each foveal sample, row-major.
+pub(crate) type FovealVeil = Vec<[f32; 3]>;
+
+/// Timings of a trial: time spent deciding, and time of the effect itself when it is kept.
+#[derive(Default)]
+pub(crate) struct TrialTime {
+    pub(crate) analysis_ms: f64,
+    pub(crate) effect_ms: Option<f64>,
+}
+
+/// Said of figures measured on some rows only.
+fn sampled_note(sampled: bool) -> String {
+    if sampled {
+        format!(", measured on every {}th row", analysis::MEASURE_ROW_STRIDE)
+    } else {
+        String::new()
+    }
+}
+
+fn percent(part: usize, whole: usize) -> f64 {
+    100.0 * part as f64 / whole.max(1) as f64
+}
+
+/// Acuity in the paper mode: `on` and `off` as asked; `auto` runs the blur only if the eye's
+/// acuity falls below the picture's Nyquist limit somewhere (eq 15 against ppd/2), measures what
+/// it changes in the output, and keeps it when that is visible. Returns the decision and, when
+/// applied, the blurred picture.
+pub(crate) fn acuity_paper(
+    run: &EffectRun<'_>,
+    fovea: &FovealImage,
+    pixels: &Array3<f32>,
+    time: &mut TrialTime,
+) -> Result<(EffectDecision, Option<Array3<f32>>), PipelineError> {
+    if let Some(d) = EffectDecision::forced(run.config.acuity) {
+        if !d.applied {
+            return Ok((d, None));
+        }
+        let t = Instant::now();
+        let out = run.blur(fovea, pixels)?;
+        time.effect_ms = Some(ms_since(t));
+        return Ok((d, Some(out)));
+    }
+    let t = Instant::now();
+    let sizes = vismatch_acuity::blur_sizes(&fovea.luminance, &run.ppd, fovea.width, fovea.height)?;
+    let (k, size) =
+        sizes
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, 0.0f64), |a, (k, s)| if s > a.1 { (k, s) } else { a });
+    let la = fovea.luminance[k];
+    let (r, nyquist) = (vismatch_acuity::acuity(la).get(), run.ppd[k] / 2.0);
+    let needing = sizes.iter().filter(|&&s| s > 1.0).count();
+    if size <= 1.0 {
+        time.analysis_ms += ms_since(t);
+        let reason = format!(
+            "skipped: even at the darkest adaptation, {la:.3e} cd/m², the eye resolves \
+             {r:.1} cycles/° (eq 15), at least the picture's Nyquist limit of {nyquist:.1} \
+             cycles/° (half its {:.1} pixels/°): no pixel would be blurred",
+            run.ppd[k]
+        );
+        return Ok((EffectDecision::auto(false, reason, Prediction::new(0.0, 0.0)), None));
+    }
+    let tb = Instant::now();
+    let blurred = run.blur(fovea, pixels)?;
+    let blur_ms = ms_since(tb);
+    let mapping = run.mapping_for(&fovea.luminance)?;
+    let (change, sampled) =
+        analysis::measure(pixels, &blurred, &run.srgb(&mapping)?, run.coef_f32());
+    let total_ms = ms_since(t);
+    let applied = change.max_codes > VISIBLE_STEP_CODES;
+    let (view_share, visible) =
+        (percent(needing, sizes.len()), percent(change.over, pixels.len() / 3));
+    let jnd = analysis::display_jnd_codes(change.at_value, &run.display);
+    let reason = format!(
+        "{}: the eye resolves only {r:.1} cycles/° at {la:.3e} cd/m² (eq 15), under the \
+         picture's Nyquist limit of {nyquist:.1} cycles/°, on {view_share:.1}% of the view; \
+         the blur changes the picture by up to {:.2} code values, {} the visibility threshold \
+         of {VISIBLE_STEP_CODES} (on {visible:.2}% of the pixels{}; the display's JND there is \
+         {jnd:.1} codes)",
+        if applied { "applied" } else { "skipped" },
+        change.max_codes,
+        if applied { "over" } else { "within" },
+        sampled_note(sampled),
+    );
+    if applied {
+        time.analysis_ms += total_ms - blur_ms;
+        time.effect_ms = Some(blur_ms);
+    } else {
+        time.analysis_ms += total_ms;
+    }
+    let d = EffectDecision::auto(applied, reason, Prediction::new(change.max_codes, visible));
+    Ok((d, applied.then_some(blurred)))
+}
+
+/// Colour in the paper mode: `auto` runs the mesopic ramp only if some adaptation sample is
+/// below the top of the mesopic range (§5.2), measures its change and keeps it when visible.
+pub(crate) fn color_paper(
+    run: &EffectRun<'_>,
+    fovea: &FovealImage,
+    pixels: &mut Array3<f32>,
+    time: &mut TrialTime,
+) -> Result<EffectDecision, PipelineError> {
+    if let Some(d) = EffectDecision::forced(run.config.color) {
+        if d.applied {
+            let t = Instant::now();
+            run.mesopic(fovea, pixels)?;
+            time.effect_ms = Some(ms_since(t));
+        }
+        return Ok(d);
+    }
+    let t = Instant::now();
+    let top = vismatch_color::TOP_MESOPIC;
+    let darkest = fovea.luminance.iter().copied().fold(f64::INFINITY, f64::min);
+    let below = fovea.luminance.iter().filter(|&&l| l < top).count();
+    if below == 0 {
+        time.analysis_ms += ms_since(t);
+        let reason = format!(
+            "skipped: every adaptation sample is photopic (the darkest is {darkest:.3e} cd/m², \
+             at least {top} cd/m², the top of the mesopic range): no colour would change"
+        );
+        return Ok(EffectDecision::auto(false, reason, Prediction::new(0.0, 0.0)));
+    }
+    let mut trial = pixels.clone();
+    let tc = Instant::now();
+    run.mesopic(fovea, &mut trial)?;
+    let color_ms = ms_since(tc);
+    let mapping = run.mapping_for(&fovea.luminance)?;
+    let (change, sampled): (Change, bool) =
+        analysis::measure(pixels, &trial, &run.srgb(&mapping)?, run.coef_f32());
+    let applied = change.max_codes > VISIBLE_STEP_CODES;
+    let (view_share, visible) =
+        (percent(below, fovea.luminance.len()), percent(change.over, pixels.len() / 3));
+    let jnd = analysis::display_jnd_codes(change.at_value, &run.display);
+    let reason = format!(
+        "{}: {view_share:.1}% of the adaptation samples are below the photopic {top} cd/m² \
+         (down to {darkest:.3e} cd/m²); the colour loss changes the picture by up to {:.2} \
+         code values, {} the visibility threshold of {VISIBLE_STEP_CODES} (on {visible:.2}% \
+         of the pixels{}; the display's JND there is {jnd:.1} codes)",
+        if applied { "applied" } else { "skipped" },
+        change.max_codes,
+        if applied { "over" } else { "within" },
+        sampled_note(sampled),
+    );
+    let total_ms = ms_since(t);
+    if applied {
+        *pixels = trial;
+        time.analysis_ms += total_ms - color_ms;
+        time.effect_ms = Some(color_ms);
+    } else {
+        time.analysis_ms += total_ms;
+    }
+    Ok(EffectDecision::auto(applied, reason, Prediction::new(change.max_codes, visible)))
+}
+
+/// The paper mode's veil: forced, or [`decide_veil`]. Returns the decision and the foveal
+/// veil when the analysis computed it.
+pub(crate) fn veil_paper(
+    run: &EffectRun<'_>,
+    fovea: &FovealImage,
+    pixels: &Array3<f32>,
+    lum: &[f32],
+    time: &mut TrialTime,
+) -> Result<(EffectDecision, Option<FovealVeil>), PipelineError> {
+    if let Some(d) = EffectDecision::forced(run.config.veil) {
+        return Ok((d, None));
+    }
+    let t = Instant::now();
+    let (d, veil) = decide_veil(run, fovea, pixels, lum)?;
+    time.analysis_ms += ms_since(t);
+    Ok((d, Some(veil)))
+}
