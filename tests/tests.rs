@@ -3,6 +3,7 @@
 
 mod util;
 
+mod auto_effects;
 mod cli;
 mod human;
 mod operator;
