@@ -11,16 +11,11 @@
 //! them). The rendered RADIANCE scenes of `tests/scenes` are checked too when
 //! `tests/scenes/render.sh` can provide them.
 
-use crate::util::{vismatch, write_hdr, K};
-use ndarray::Array3;
+use crate::auto_scenes::{self as scenes, Scene};
+use crate::util::{vismatch, write_hdr};
 use std::path::{Path, PathBuf};
 
 const EFFECTS: [&str; 3] = ["veil", "acuity", "color"];
-
-/// A grey picture from a luminance function of (x, y), cd/m².
-fn grey(w: usize, h: usize, f: impl Fn(usize, usize) -> f32) -> Array3<f32> {
-    Array3::from_shape_fn((h, w, 3), |(y, x, _)| f(x, y) / K)
-}
 
 /// Decoded 8-bit RGB output and the JSON report of one run.
 fn run(dir: &Path, input: &Path, tag: &str, args: &[&str]) -> (Vec<u8>, serde_json::Value) {
@@ -122,135 +117,109 @@ fn check_scene(dir: &Path, input: &Path, name: &str, expect: &Expect, extra: &[&
     }
 }
 
-/// A wall at about 2 cd/m² with a 120 cd/m² panel: 60:1, under pcond's 90:1 veil threshold,
-/// yet the panel's glare visibly lifts the wall around it. Grey, so pcond's colour rule (its
-/// 5th percentile is mesopic) simulates a colour loss that changes nothing.
+/// Write a scene and check it.
+fn check(scene: Scene, expect: &Expect) {
+    let d = tempfile::tempdir().unwrap();
+    eprintln!("{}: {}", scene.name, scene.about);
+    let input =
+        write_hdr(d.path(), &format!("{}.hdr", scene.name), &scene.pixels, Some(scene.view));
+    check_scene(d.path(), &input, scene.name, expect, &[]);
+}
+
 #[test]
 fn r5_veil_needed_under_pcond_range_and_grey_mesopic_scene() {
-    let d = tempfile::tempdir().unwrap();
-    let p = grey(160, 120, |x, y| {
-        let tex = if (x / 4 + y / 4) % 2 == 0 { 1.1 } else { 0.9 };
-        let panel = x > 60 && x < 100 && y > 30 && y < 70;
-        if panel {
-            120.0
-        } else {
-            2.0 * tex * (0.8 + 0.4 * x as f32 / 160.0)
-        }
-    });
-    let input = write_hdr(d.path(), "panel.hdr", &p, Some("-vtv -vh 40 -vv 30"));
     let expect = Expect {
         auto: [Some(true), None, Some(false)],
         pcond: [Some(false), None, Some(true)],
         needs: [true, false, false],
     };
-    check_scene(d.path(), &input, "panel", &expect, &[]);
+    check(scenes::panel(), &expect);
 }
 
-/// A smooth 100:1 ramp across a 170° view: over pcond's 90:1, but the veil of a ramp raises
-/// every sample by nearly the same fraction, which the histogram adjustment maps away. The
-/// predicted change (0.88 codes when written) sits just under the threshold.
 #[test]
 fn r5_veil_skipped_over_pcond_range_just_under_threshold() {
-    let d = tempfile::tempdir().unwrap();
-    let (w, h) = (340, 40);
-    let p = grey(w, h, |x, _| 10.0 * 100f32.powf(x as f32 / (w - 1) as f32));
-    let input = write_hdr(d.path(), "ramp.hdr", &p, Some("-vta -vh 170 -vv 20"));
     let expect = Expect {
         auto: [Some(false), None, None],
         pcond: [Some(true), None, None],
         ..Expect::default()
     };
-    check_scene(d.path(), &input, "ramp", &expect, &[]);
+    check(scenes::ramp(), &expect);
 }
 
-/// A dark 1000:1 ramp (10⁻⁴ to 0.1 cd/m²) at 4.4 pixels/°: pcond blurs because the eye's
-/// acuity at its 5th percentile is under the picture's pixels per degree, but the eye still
-/// resolves the picture's Nyquist limit (2.2 cycles/°) everywhere, so the paper's filter would
-/// not touch a pixel. Grey, so no colour loss shows either.
 #[test]
 fn r5_acuity_and_colour_skipped_where_pcond_applies_them() {
-    let d = tempfile::tempdir().unwrap();
-    let p = grey(160, 120, |x, y| {
-        let tex = if (x / 4 + y / 4) % 2 == 0 { 1.1 } else { 0.9 };
-        tex * 1e-4 * 1000f32.powf(x as f32 / 160.0)
-    });
-    let input = write_hdr(d.path(), "night.hdr", &p, Some("-vtv -vh 40 -vv 30"));
     let expect = Expect {
         auto: [None, Some(false), Some(false)],
         pcond: [None, Some(true), Some(true)],
         ..Expect::default()
     };
-    check_scene(d.path(), &input, "night", &expect, &[]);
+    check(scenes::night(), &expect);
 }
 
-/// A bright grey room (27-33 cd/m²) with a small dark corner (4% of the view) of saturated red
-/// and blue stripes at 0.4 cd/m²: pcond's 5th percentile is photopic, so it keeps the colour;
-/// the eye adapted to that corner is mesopic and loses most of it.
 #[test]
 fn r5_colour_needed_in_a_small_dark_region() {
-    let d = tempfile::tempdir().unwrap();
-    let (w, h) = (160usize, 120usize);
-    let red = [1.0f32, 0.15, 0.1];
-    let blue = [0.1f32, 0.2, 1.0];
-    let p = Array3::from_shape_fn((h, w, 3), |(y, x, c)| {
-        if x < 32 && y >= h - 24 {
-            let col = if (x / 4) % 2 == 0 { red } else { blue };
-            let lum = 0.265 * col[0] + 0.670 * col[1] + 0.065 * col[2];
-            0.4 * col[c] / lum / K
-        } else {
-            let tex = if (x / 4 + y / 4) % 2 == 0 { 1.1 } else { 0.9 };
-            30.0 * tex / K
-        }
-    });
-    let input = write_hdr(d.path(), "corner.hdr", &p, Some("-vtv -vh 40 -vv 30"));
     let expect = Expect {
         auto: [None, None, Some(true)],
         pcond: [None, None, Some(false)],
         needs: [false, false, true],
     };
-    check_scene(d.path(), &input, "corner", &expect, &[]);
-}
-
-/// A 1-pixel checkerboard at 20 pixels/° in a 0.0015-0.0045 cd/m² room, with contrast
-/// ±`k`: the eye resolves about 3 cycles/° there, so the checks merge.
-fn dark_checker(k: f32) -> Array3<f32> {
-    grey(240, 160, |x, y| {
-        let c = if (x + y) % 2 == 0 { 1.0 + k } else { 1.0 - k };
-        0.003 * c * (0.5 + x as f32 / 240.0)
-    })
+    check(scenes::corner(), &expect);
 }
 
 #[test]
 fn r5_acuity_needed_for_dark_detail() {
-    let d = tempfile::tempdir().unwrap();
-    let input = write_hdr(d.path(), "checker.hdr", &dark_checker(0.6), Some("-vtv -vh 12 -vv 8"));
     let expect =
         Expect { auto: [None, Some(true), None], needs: [false, true, false], ..Expect::default() };
-    check_scene(d.path(), &input, "checker", &expect, &[]);
+    check(scenes::checker(), &expect);
 }
 
-/// The same checkerboard at ±4%: the blur's change (0.88 codes when written) sits just under
-/// the threshold.
 #[test]
 fn r5_acuity_skipped_just_under_threshold() {
-    let d = tempfile::tempdir().unwrap();
-    let input = write_hdr(d.path(), "faint.hdr", &dark_checker(0.04), Some("-vtv -vh 12 -vv 8"));
-    let expect = Expect { auto: [None, Some(false), None], ..Expect::default() };
-    check_scene(d.path(), &input, "faint", &expect, &[]);
+    check(scenes::faint(), &Expect { auto: [None, Some(false), None], ..Expect::default() });
 }
 
-/// A dim (0.5-1.5 cd/m², mesopic) wall with a faint warm tint (R and B ±2%): the colour loss
-/// (0.89 codes when written) sits just under the threshold.
 #[test]
 fn r5_colour_skipped_just_under_threshold() {
+    check(scenes::tint(), &Expect { auto: [None, None, Some(false)], ..Expect::default() });
+}
+
+/// The plan in `--explain`, and the JSON timings: the analysis is timed, skipped stages are
+/// absent, forced ones present.
+#[test]
+fn r5_explain_prints_the_plan_and_timings_show_the_analysis() {
     let d = tempfile::tempdir().unwrap();
-    let p = Array3::from_shape_fn((120, 160, 3), |(_, x, c)| {
-        let tint = [1.02f32, 1.0, 0.98][c];
-        tint * (0.5 + x as f32 / 160.0) / K
-    });
-    let input = write_hdr(d.path(), "tint.hdr", &p, Some("-vtv -vh 40 -vv 30"));
-    let expect = Expect { auto: [None, None, Some(false)], ..Expect::default() };
-    check_scene(d.path(), &input, "tint", &expect, &[]);
+    let s = scenes::ramp();
+    let input = write_hdr(d.path(), "ramp.hdr", &s.pixels, Some(s.view));
+    let out = vismatch()
+        .arg(&input)
+        .arg("-o")
+        .arg(d.path().join("o.png"))
+        .arg("--explain")
+        .output()
+        .expect("run");
+    assert!(out.status.success(), "runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("plan: veil skipped (auto), acuity skipped (auto), colour skipped (auto)"),
+        "plan line: {err}"
+    );
+    assert!(
+        err.contains("veil: skipped: the largest predicted change is 0."),
+        "veil reason: {err}"
+    );
+    assert!(err.contains("within the visibility threshold of 1 code value"), "threshold: {err}");
+    let (_, auto) = run(d.path(), &input, "auto", &[]);
+    let t = &auto["timings_ms"];
+    assert!(t["analysis"].as_f64().is_some_and(|v| v > 0.0), "analysis timed: {t}");
+    for stage in ["veil", "acuity", "color"] {
+        assert!(t.get(stage).is_none(), "{stage} did not run, so it has no timing: {t}");
+    }
+    let p = &auto["effects"]["veil"]["prediction"];
+    assert!(p["max_codes"].as_f64().is_some_and(|v| v < 1.0), "prediction in the report: {p}");
+    assert_eq!(p["threshold_codes"].as_f64(), Some(1.0), "threshold in the report");
+    let (_, on) = run(d.path(), &input, "on", &["--veil", "on"]);
+    assert!(on["timings_ms"]["veil"].as_f64().is_some(), "forced veil is timed");
+    assert_eq!(on["effects"]["veil"]["reason"], "requested", "forced reason");
 }
 
 /// The rendered scenes, from RADIANCE's cache via `tests/scenes/render.sh` (which renders only

@@ -4,6 +4,7 @@
 mod util;
 
 mod auto_effects;
+mod auto_scenes;
 mod cli;
 mod human;
 mod operator;

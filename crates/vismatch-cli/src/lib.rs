@@ -207,6 +207,16 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
             r.fovea.width,
             r.fovea.height
         );
+        let rule = match r.contrast.compat {
+            vismatch_pipeline::Compat::Paper => {
+                "auto skips an effect when it would change no pixel of the 8-bit output by \
+                 more than 1 code value"
+            }
+            vismatch_pipeline::Compat::Pcond => "auto follows pcond's rules",
+        };
+        let analysis =
+            r.timings_ms.analysis.map_or(String::new(), |t| format!("; analysis {t:.1} ms"));
+        eprintln!("vismatch: plan: {} ({rule}{analysis})", r.effects.summary());
         for d in &r.decisions {
             eprintln!("vismatch: {d}");
         }

@@ -88,6 +88,27 @@ pub struct EffectsPlan {
     pub color: EffectDecision,
 }
 
+impl EffectsPlan {
+    /// The plan in one line of plain words: each effect, whether it runs and on whose word.
+    pub fn summary(&self) -> String {
+        let one = |name: &str, d: &EffectDecision| {
+            let how = match (d.requested, d.applied) {
+                (Effect::Auto, true) => "applied (auto)",
+                (Effect::Auto, false) => "skipped (auto)",
+                (_, true) => "applied (requested)",
+                (_, false) => "off (requested)",
+            };
+            format!("{name} {how}")
+        };
+        format!(
+            "{}, {}, {}",
+            one("veil", &self.veil),
+            one("acuity", &self.acuity),
+            one("colour", &self.color)
+        )
+    }
+}
+
 /// What the rules look at, all cheap to compute before any effect runs.
 #[derive(Clone, Copy, Debug)]
 pub struct SceneFacts {

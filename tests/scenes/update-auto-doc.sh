@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Regenerate the table of docs/auto-effects.md (between its TABLE markers):
+#
+#   tests/scenes/update-auto-doc.sh
+#
+# Renders the scenes of tests/scenes with RADIANCE (pyradiance) into the cache unless they are
+# there (render.sh), builds vismatch and the table program in release mode, and runs
+# examples/auto_effects.rs on the synthetic scenes of tests/auto_scenes.rs and the rendered
+# pictures. Each timed configuration runs 5 times; the table shows the shortest total.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+repo=$(cd "$here/../.." && pwd)
+doc="$repo/docs/auto-effects.md"
+mapfile -t pics < <("$here/render.sh")
+cd "$repo"
+cargo build --release --bin vismatch --example auto_effects >&2
+table=$(mktemp)
+trap 'rm -f "$table"' EXIT
+target/release/examples/auto_effects "${pics[@]}" > "$table"
+python3 - "$doc" "$table" <<'PY'
+import sys
+doc, table = sys.argv[1], open(sys.argv[2]).read().strip()
+text = open(doc).read()
+start, end = "<!-- TABLE START -->", "<!-- TABLE END -->"
+a, b = text.index(start) + len(start), text.index(end)
+open(doc, "w").write(text[:a] + "\n" + table + "\n" + text[b:])
+PY
+echo "update-auto-doc.sh: $doc updated" >&2
