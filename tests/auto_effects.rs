@@ -183,6 +183,22 @@ fn r5_colour_skipped_just_under_threshold() {
     check(scenes::tint(), &Expect { auto: [None, None, Some(false)], ..Expect::default() });
 }
 
+/// A 1×1 picture has a 2×2 foveal grid, three cells of which hold no pixel: they must not be
+/// taken for black pixels the veil would light up.
+#[test]
+fn r5_tiny_picture_has_no_phantom_veil() {
+    let d = tempfile::tempdir().unwrap();
+    let p = ndarray::Array3::from_elem((1, 1, 3), 5.0 / 179.0);
+    let input = write_hdr(d.path(), "one.hdr", &p, Some("-vtv -vh 40 -vv 30"));
+    check_scene(
+        d.path(),
+        &input,
+        "one",
+        &Expect { auto: [Some(false), None, None], ..Expect::default() },
+        &[],
+    );
+}
+
 /// The plan in `--explain`, and the JSON timings: the analysis is timed, skipped stages are
 /// absent, forced ones present.
 #[test]

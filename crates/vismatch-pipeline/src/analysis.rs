@@ -97,9 +97,9 @@ pub(crate) fn display_jnd_codes(v: f64, display: &DisplayRange) -> f64 {
     }
 }
 
-/// Per foveal (box-filter) cell: the darkest and brightest pixel luminance and the largest
-/// ratio of an output channel to the output luminance (how far a saturated colour's brightest
-/// channel runs ahead of its luminance).
+/// Per foveal (box-filter) cell: the darkest and brightest pixel luminance (min > max for a
+/// cell no pixel falls in) and the largest ratio of an output channel to the output luminance
+/// (how far a saturated colour's brightest channel runs ahead of its luminance).
 pub(crate) struct CellStats {
     min: Vec<f64>,
     max: Vec<f64>,
@@ -151,7 +151,8 @@ pub(crate) fn cell_stats(
         .collect();
     let flat: Vec<(f64, f64, f64)> = bands.into_iter().flatten().collect();
     CellStats {
-        min: flat.iter().map(|c| if c.0.is_finite() { c.0 } else { 0.0 }).collect(),
+        // A cell no pixel falls in (a grid larger than a tiny picture) keeps min > max.
+        min: flat.iter().map(|c| c.0).collect(),
         max: flat.iter().map(|c| c.1).collect(),
         sat: flat.iter().map(|c| c.2).collect(),
     }
@@ -206,8 +207,11 @@ pub(crate) fn predict_veil(
         .map(|k| {
             let (lv_lo, lv_hi) =
                 (around(&lv, k, f64::min, f64::INFINITY), around(&lv, k, f64::max, 0.0));
-            let (l0, l1) = (stats.min[k], stats.max[k].max(stats.min[k]));
             let mut worst = (0.0f64, 0.0f64, 0.0f64);
+            let (l0, l1) = (stats.min[k], stats.max[k]);
+            if l0 > l1 {
+                return worst;
+            }
             for p in 0..VEIL_PROBES {
                 let t = p as f64 / (VEIL_PROBES - 1) as f64;
                 let l = if l0 > 0.0 { l0 * (l1 / l0).powf(t) } else { l1 * t };
@@ -242,16 +246,17 @@ pub(crate) fn predict_veil(
     let reason = if applied {
         format!(
             "applied: the veil would change the picture by up to {predicted:.1} code values \
-             (up to {:.1}% of the local adaptation {la:.3e} cd/m²), more than the visibility \
-             threshold of {VISIBLE_STEP_CODES} on {area:.1}% of the view (the display's JND \
-             there is {jnd:.1} codes)",
+             (where it adds {:.1}% to the local adaptation of {la:.3e} cd/m²), more than the \
+             visibility threshold of {VISIBLE_STEP_CODES} on {area:.1}% of the view (the \
+             display's JND there is {jnd:.1} codes)",
             100.0 * ratio
         )
     } else {
         format!(
-            "skipped: the largest predicted change is {predicted:.2} code values (veil up to \
-             {:.2}% of the local adaptation {la:.3e} cd/m²), within the visibility threshold \
-             of {VISIBLE_STEP_CODES} code value (the display's JND there is {jnd:.1} codes)",
+            "skipped: the largest predicted change is {predicted:.2} code values (where the \
+             veil adds {:.2}% to the local adaptation of {la:.3e} cd/m²), within the visibility \
+             threshold of {VISIBLE_STEP_CODES} code value (the display's JND there is {jnd:.1} \
+             codes)",
             100.0 * ratio
         )
     };
