@@ -46,17 +46,17 @@ fn run(exe: &Path, input: &Path, out: &Path, args: &[&str]) -> Run {
     Run { rgb, report }
 }
 
-/// Shortest `timings_ms.total` of `RUNS` runs, and the last run.
+/// The run with the shortest `timings_ms.total` of `RUNS`, and that total.
 fn timed(exe: &Path, input: &Path, out: &Path, args: &[&str]) -> (f64, Run) {
-    let mut times = Vec::new();
-    let mut last = None;
+    let mut best: Option<(f64, Run)> = None;
     for _ in 0..RUNS {
         let r = run(exe, input, out, args);
-        times.push(r.report["timings_ms"]["total"].as_f64().expect("total time"));
-        last = Some(r);
+        let t = r.report["timings_ms"]["total"].as_f64().expect("total time");
+        if best.as_ref().is_none_or(|(b, _)| t < *b) {
+            best = Some((t, r));
+        }
     }
-    let best = times.iter().copied().fold(f64::INFINITY, f64::min);
-    (best, last.expect("at least one run"))
+    best.expect("at least one run")
 }
 
 /// "on 32.1" / "off 0.72" for each effect of a paper-mode report; "on" / "off" for pcond's.
@@ -113,7 +113,7 @@ fn main() {
     }
     println!(
         "| scene | kind | vismatch `auto`: veil · acuity · colour (predicted codes) | pcond's rules \
-         | `auto` ms | all on ms | saved | pixels >1 code apart | max apart |"
+         | `auto` ms (analysis) | all on ms | saved | pixels >1 code apart | max apart |"
     );
     println!("|---|---|---|---|---:|---:|---:|---:|---:|");
     for (name, kind, path) in &scenes {
@@ -124,8 +124,10 @@ fn main() {
         let pcond =
             run(&exe, path, &out.with_file_name(format!("{name}-pcond")), &["--compat", "pcond"]);
         let (over, max) = difference(&auto.rgb, &on.rgb);
+        let analysis = auto.report["timings_ms"]["analysis"].as_f64().unwrap_or(0.0);
         println!(
-            "| {name} | {kind} | {} | {} | {t_auto:.1} | {t_on:.1} | {:.0}% | {over:.3}% | {max} |",
+            "| {name} | {kind} | {} | {} | {t_auto:.1} ({analysis:.1}) | {t_on:.1} | {:.0}% | \
+             {over:.3}% | {max} |",
             decisions(&auto.report),
             decisions(&pcond.report),
             100.0 * (t_on - t_auto) / t_on
