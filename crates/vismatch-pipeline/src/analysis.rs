@@ -363,6 +363,47 @@ mod tests {
         assert!(least > VISIBLE_STEP_CODES, "one code is below the JND: {least}");
     }
 
+    /// Through a linear mapping where raw 0.1 (17.9 cd/m²) shows at display value 0.179.
+    fn with_probe(f: impl FnOnce(&PixelMap<'_>)) {
+        let display = DisplayRange::new(100.0, 100.0).unwrap();
+        let mapping = crate::operator::Mapping::Linear(
+            vismatch_histogram::LinearOperator::with_scale(1.0, &display).unwrap(),
+        );
+        let coef = [0.265 * 179.0, 0.670 * 179.0, 0.065 * 179.0];
+        let lum_out = [0.2126, 0.7152, 0.0722];
+        let m = PixelMap::new(
+            &mapping,
+            &display,
+            coef,
+            &crate::display::IDENTITY,
+            lum_out,
+            crate::operator::Target::Srgb,
+        );
+        f(&m);
+    }
+
+    #[test]
+    fn measure_sees_only_changed_pixels_and_samples_only_to_apply() {
+        with_probe(|m| {
+            let c = [0.265 * 179.0f32, 0.670 * 179.0, 0.065 * 179.0];
+            let before = Array3::<f32>::from_elem((8, 8, 3), 0.1);
+            let (same, sampled) = measure(&before, &before, m, c);
+            assert_eq!((same.touched, same.over, same.max_codes), (0, 0, 0.0), "no change");
+            assert!(!sampled, "a skip rests on every row");
+            // A faint change on row 5 (not a sampled row): found by the full pass.
+            let mut faint = before.clone();
+            faint[[5, 3, 1]] = 0.1001;
+            let (ch, sampled) = measure(&before, &faint, m, c);
+            assert!(!sampled && ch.touched == 1 && ch.over == 0, "one faint pixel: {}", ch.touched);
+            assert!(ch.max_codes > 0.0 && ch.max_codes < VISIBLE_STEP_CODES, "{}", ch.max_codes);
+            // A plain change on row 4 (sampled): decided from the sampled rows.
+            let mut plain = before.clone();
+            plain[[4, 2, 0]] = 0.2;
+            let (ch, sampled) = measure(&before, &plain, m, c);
+            assert!(sampled && ch.max_codes > 10.0, "visible: {} {sampled}", ch.max_codes);
+        });
+    }
+
     #[test]
     fn codes_follow_srgb() {
         assert_eq!(code(0.0), 0.0, "black");
