@@ -199,6 +199,33 @@ fn r5_tiny_picture_has_no_phantom_veil() {
     );
 }
 
+/// The analysis decides the same, and the output has the same bytes, on one thread as on many.
+#[test]
+fn r5_decisions_do_not_depend_on_the_thread_count() {
+    let d = tempfile::tempdir().unwrap();
+    let s = scenes::corner();
+    let input = write_hdr(d.path(), "corner.hdr", &s.pixels, Some(s.view));
+    let mut outs = Vec::new();
+    for threads in ["1", "3"] {
+        let (png, json) =
+            (d.path().join(format!("{threads}.png")), d.path().join(format!("{threads}.json")));
+        vismatch()
+            .env("RAYON_NUM_THREADS", threads)
+            .arg(&input)
+            .arg("-o")
+            .arg(&png)
+            .arg("--json")
+            .arg(&json)
+            .assert()
+            .success();
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        outs.push((std::fs::read(&png).unwrap(), report["effects"].clone()));
+    }
+    assert_eq!(outs[0].1, outs[1].1, "same decisions and figures");
+    assert!(outs[0].0 == outs[1].0, "same PNG bytes for 1 and 3 threads");
+}
+
 /// The plan in `--explain`, and the JSON timings: the analysis is timed, skipped stages are
 /// absent, forced ones present.
 #[test]
