@@ -31,7 +31,7 @@ impl Tap {
 /// The integer part of a non-negative, in-range position.
 #[allow(clippy::cast_possible_truncation, reason = "pos is clamped to [0, samples - 1]")]
 #[allow(clippy::cast_sign_loss, reason = "pos is clamped to [0, samples - 1]")]
-fn floor_index(pos: f64) -> usize {
+pub(crate) fn floor_index(pos: f64) -> usize {
     pos.floor() as usize
 }
 

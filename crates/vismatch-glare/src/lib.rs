@@ -13,6 +13,8 @@
 //!    [`VeilParams::PAPER`] (or [`VeilParams::PCOND`] to match `pcond`).
 //! 2. [`adapt`] gives the adaptation colours of the foveal samples for the histogram (eq 12).
 //! 3. [`apply_to_picture`] adds the veil to the full-resolution picture (eq 11).
+//! 4. [`veil_estimate`] estimates the veil within [`ESTIMATE_ERROR`] at a fraction of the cost of
+//!    [`veil`], for deciding whether a scene's veil is visible before paying for it.
 //!
 //! ```
 //! use glam::DVec3;
@@ -55,10 +57,12 @@
 
 mod apply;
 mod error;
+mod estimate;
 mod params;
 mod sum;
 
 pub use apply::apply_to_picture;
 pub use error::GlareError;
+pub use estimate::{veil_estimate, ESTIMATE_ERROR, NEAR_BLOCKS};
 pub use params::{VeilParams, VeilWeight, MIN_SEPARATION};
 pub use sum::{adapt, veil};

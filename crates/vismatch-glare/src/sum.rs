@@ -14,19 +14,22 @@ const MIN_DIRECTION_LENGTH: f64 = 1e-12;
 
 /// The sources: unit directions and colours of the samples that have a direction, in
 /// structure-of-arrays form for the inner loop.
-struct Sources {
+pub(crate) struct Sources {
     /// Index of each source among all samples, increasing.
-    index: Vec<usize>,
-    x: Vec<f64>,
-    y: Vec<f64>,
-    z: Vec<f64>,
-    rgb: [Vec<f64>; 3],
+    pub(crate) index: Vec<usize>,
+    pub(crate) x: Vec<f64>,
+    pub(crate) y: Vec<f64>,
+    pub(crate) z: Vec<f64>,
+    pub(crate) rgb: [Vec<f64>; 3],
 }
 
 impl Sources {
     /// Normalises the directions (`None` samples are left out: they contribute nothing) and
     /// widens the colours, clamping negative channels (lossy-compression noise) to 0.
-    fn new(directions: &[Option<DVec3>], colors: &[[f32; 3]]) -> Result<Self, GlareError> {
+    pub(crate) fn new(
+        directions: &[Option<DVec3>],
+        colors: &[[f32; 3]],
+    ) -> Result<Self, GlareError> {
         let mut s = Self {
             index: Vec::new(),
             x: Vec::new(),
@@ -60,7 +63,12 @@ impl Sources {
 
     /// Σ w, Σ w·R, Σ w·G, Σ w·B over the sources in `range`, seen from unit direction `r`.
     #[inline(always)]
-    fn sums(&self, r: [f64; 3], range: std::ops::Range<usize>, weight: VeilWeight) -> [f64; 4] {
+    pub(crate) fn sums(
+        &self,
+        r: [f64; 3],
+        range: std::ops::Range<usize>,
+        weight: VeilWeight,
+    ) -> [f64; 4] {
         let (x, y, z) = (&self.x[range.clone()], &self.y[range.clone()], &self.z[range.clone()]);
         let (cr, cg, cb) =
             (&self.rgb[0][range.clone()], &self.rgb[1][range.clone()], &self.rgb[2][range]);

@@ -175,17 +175,35 @@ fn channel(m: &PixelMap<'_>, l: f64, sat: f64) -> f64 {
     (m.display_value(l) * sat).clamp(0.0, 1.0)
 }
 
-/// Predict the veil's largest change in code values over the foveal cells.
+/// The veil's predicted change, in code values, over the foveal cells.
+pub(crate) struct VeilPrediction {
+    /// Largest change, allowing the veil to be `spread` off either way: what a skip rests on.
+    pub(crate) high: f64,
+    /// A change that some cell shows even then (at its own veil, the less visible of the two
+    /// extremes): when it is visible, the veil is.
+    pub(crate) low: f64,
+    /// Share of the foveal cells whose `high` change is visible, percent.
+    pub(crate) area: f64,
+    /// Local adaptation (cd/m²) and the veil's share of it where `high` is largest.
+    pub(crate) la: f64,
+    pub(crate) ratio: f64,
+    /// The display JND there, code values.
+    pub(crate) jnd: f64,
+}
+
+/// Predict the veil's change over the foveal cells from a foveal `veil` known to within a
+/// relative `spread` (0 for the exact sum).
 #[allow(clippy::too_many_arguments, reason = "the prediction's inputs, each a different kind")]
 pub(crate) fn predict_veil(
     fovea: &FovealImage,
     stats: &CellStats,
     veil: &[[f32; 3]],
+    spread: f64,
     coef: [f64; 3],
     direct: f64,
     curves: &VeilCurves<'_>,
     display: &DisplayRange,
-) -> EffectDecision {
+) -> VeilPrediction {
     let (fw, fh) = (fovea.width, fovea.height);
     let lum = |c: [f32; 3]| {
         (coef[0] * f64::from(c[0]) + coef[1] * f64::from(c[1]) + coef[2] * f64::from(c[2])).max(0.0)
@@ -202,15 +220,17 @@ pub(crate) fn predict_veil(
         }
         a
     };
+    // Per cell: (high, low, luminance and display value where high is largest).
     let per_cell: Vec<(f64, f64, f64)> = (0..fw * fh)
         .into_par_iter()
         .map(|k| {
-            let (lv_lo, lv_hi) =
-                (around(&lv, k, f64::min, f64::INFINITY), around(&lv, k, f64::max, 0.0));
-            let mut worst = (0.0f64, 0.0f64, 0.0f64);
+            let lv_lo = around(&lv, k, f64::min, f64::INFINITY) * (1.0 - spread);
+            let lv_hi = around(&lv, k, f64::max, 0.0) * (1.0 + spread);
+            let own = [lv[k] * (1.0 - spread), lv[k] * (1.0 + spread)];
+            let (mut high, mut low, mut at) = (0.0f64, 0.0f64, 0.0f64);
             let (l0, l1) = (stats.min[k], stats.max[k]);
             if l0 > l1 {
-                return worst;
+                return (high, low, at);
             }
             for p in 0..VEIL_PROBES {
                 let t = p as f64 / (VEIL_PROBES - 1) as f64;
@@ -218,16 +238,18 @@ pub(crate) fn predict_veil(
                 let sat_k = stats.sat[k];
                 for sat in [1.0, sat_k].into_iter().take(if sat_k > 1.001 { 2 } else { 1 }) {
                     let before = code(channel(&curves.off, l, sat));
+                    let change =
+                        |v: f64| (code(channel(&curves.on, direct * l + v, sat)) - before).abs();
                     for v in [lv_lo, lv_hi] {
-                        let after = code(channel(&curves.on, direct * l + v, sat));
-                        let d = (after - before).abs();
-                        if d > worst.0 {
-                            worst = (d, l, channel(&curves.off, l, 1.0));
+                        let d = change(v);
+                        if d > high {
+                            (high, at) = (d, channel(&curves.off, l, 1.0));
                         }
                     }
+                    low = low.max(change(own[0]).min(change(own[1])));
                 }
             }
-            worst
+            (high, low, at)
         })
         .collect();
     let (mut best_k, mut best) = (0, (0.0, 0.0, 0.0));
@@ -238,29 +260,48 @@ pub(crate) fn predict_veil(
     }
     let over = per_cell.iter().filter(|c| c.0 > VISIBLE_STEP_CODES).count();
     let la = fovea.luminance[best_k];
-    let ratio = if la > 0.0 { lv[best_k] / la } else { 0.0 };
-    let jnd = display_jnd_codes(best.2, display);
-    let predicted = best.0;
-    let area = 100.0 * over as f64 / (fw * fh) as f64;
-    let applied = predicted > VISIBLE_STEP_CODES;
-    let reason = if applied {
+    VeilPrediction {
+        high: best.0,
+        low: per_cell.iter().map(|c| c.1).fold(0.0, f64::max),
+        area: 100.0 * over as f64 / (fw * fh) as f64,
+        la,
+        ratio: if la > 0.0 { lv[best_k] / la } else { 0.0 },
+        jnd: display_jnd_codes(best.2, display),
+    }
+}
+
+/// The veil decision from a prediction; `estimated` when the foveal veil was the estimate.
+pub(crate) fn veil_decision(p: &VeilPrediction, applied: bool, estimated: bool) -> EffectDecision {
+    let (la, jnd, area) = (p.la, p.jnd, p.area);
+    let how = if estimated {
         format!(
-            "applied: the veil would change the picture by up to {predicted:.1} code values \
+            " (from the estimated veil, allowed {:.0}% either way)",
+            100.0 * vismatch_glare::ESTIMATE_ERROR
+        )
+    } else {
+        String::new()
+    };
+    let reason = if applied {
+        let low = if estimated { format!("at least {:.1} and ", p.low) } else { String::new() };
+        format!(
+            "applied: the veil would change the picture by {low}up to {:.1} code values{how} \
              (where it adds {:.1}% to the local adaptation of {la:.3e} cd/m²), more than the \
              visibility threshold of {VISIBLE_STEP_CODES} on {area:.1}% of the view (the \
              display's JND there is {jnd:.1} codes)",
-            100.0 * ratio
+            p.high,
+            100.0 * p.ratio
         )
     } else {
         format!(
-            "skipped: the largest predicted change is {predicted:.2} code values (where the \
-             veil adds {:.2}% to the local adaptation of {la:.3e} cd/m²), within the visibility \
+            "skipped: the largest predicted change is {:.2} code values{how} (where the veil \
+             adds {:.2}% to the local adaptation of {la:.3e} cd/m²), within the visibility \
              threshold of {VISIBLE_STEP_CODES} code value (the display's JND there is {jnd:.1} \
              codes)",
-            100.0 * ratio
+            p.high,
+            100.0 * p.ratio
         )
     };
-    EffectDecision::auto(applied, reason, Prediction::new(predicted, area))
+    EffectDecision::auto(applied, reason, Prediction::new(p.high, area))
 }
 
 /// What one effect did to the output: the largest change and how many pixels changed by more

@@ -136,36 +136,67 @@ impl EffectRun<'_> {
     }
 }
 
-/// The paper mode's `auto` veil decision ([`crate::analysis::predict_veil`]), and the foveal
-/// veil it computed, for the veil stage to reuse when it applies it. `lum` is the per-pixel
-/// luminance of the picture as read.
+/// Foveal grids with at least this many samples decide the veil from
+/// [`vismatch_glare::veil_estimate`] first, and compute the exact sum only when the estimate
+/// cannot decide. Measured in release builds on the development machine (2 cores, loaded by
+/// other builds): the estimate took 57% of the exact sum's time on a 42×31 grid, 31% on 83×62
+/// and 15% on 180×180, so it pays from grids of a few thousand samples on (the office views are
+/// 83×62, a 170° strip 170×20).
+pub(crate) const ESTIMATE_MIN_SAMPLES: usize = 3000;
+
+/// The paper mode's `auto` veil decision ([`crate::analysis::predict_veil`]), and the exact
+/// foveal veil when it was computed, for the veil stage to reuse. On large grids the estimate
+/// decides when it can: a skip when even the veil 5% larger is invisible, an apply when even
+/// 5% smaller it is visible. `lum` is the per-pixel luminance of the picture as read.
 pub(crate) fn decide_veil(
     run: &EffectRun<'_>,
     fovea: &FovealImage,
     pixels: &Array3<f32>,
     lum: &[f32],
-) -> Result<(EffectDecision, Vec<[f32; 3]>), PipelineError> {
+) -> Result<(EffectDecision, Option<FovealVeil>), PipelineError> {
     let params = run.veil_params();
     let colors = fovea.colors();
-    let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
-    let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
-    let mut veiled = fovea.clone();
-    veiled.set_colors(&adapted, run.coef);
-    let (off, on) = (run.mapping_for(&fovea.luminance)?, run.mapping_for(&veiled.luminance)?);
-    let curves = VeilCurves { off: run.srgb(&off)?, on: run.srgb(&on)? };
     let (to_srgb, _, _) = output_space(run.encoding, run.src_primaries, Target::Srgb)?;
     let stats: CellStats =
         analysis::cell_stats(pixels, lum, fovea.width, fovea.height, &to_srgb, coef_norm(run.coef));
-    let d = analysis::predict_veil(
-        fovea,
-        &stats,
-        &veil,
-        run.coef,
-        params.direct_fraction,
-        &curves,
-        &run.display,
-    );
-    Ok((d, veil))
+    let off = run.mapping_for(&fovea.luminance)?;
+    let predict = |veil: &[[f32; 3]], spread: f64| -> Result<_, PipelineError> {
+        let adapted = vismatch_glare::adapt(&colors, veil, &params)?;
+        let mut veiled = fovea.clone();
+        veiled.set_colors(&adapted, run.coef);
+        let on = run.mapping_for(&veiled.luminance)?;
+        let curves = VeilCurves { off: run.srgb(&off)?, on: run.srgb(&on)? };
+        Ok(analysis::predict_veil(
+            fovea,
+            &stats,
+            veil,
+            spread,
+            run.coef,
+            params.direct_fraction,
+            &curves,
+            &run.display,
+        ))
+    };
+    if fovea.luminance.len() >= ESTIMATE_MIN_SAMPLES {
+        let est = vismatch_glare::veil_estimate(
+            &fovea.direction,
+            &colors,
+            fovea.width,
+            fovea.height,
+            &params,
+        )?;
+        let p = predict(&est, vismatch_glare::ESTIMATE_ERROR)?;
+        if p.high <= VISIBLE_STEP_CODES {
+            return Ok((analysis::veil_decision(&p, false, true), None));
+        }
+        if p.low > VISIBLE_STEP_CODES {
+            return Ok((analysis::veil_decision(&p, true, true), None));
+        }
+    }
+    let veil = vismatch_glare::veil(&fovea.direction, &colors, &params)?;
+    let p = predict(&veil, 0.0)?;
+    let applied = p.high > VISIBLE_STEP_CODES;
+    Ok((analysis::veil_decision(&p, applied, false), Some(veil)))
 }
 
 /// The veil of each foveal sample, row-major.
@@ -338,5 +369,5 @@ pub(crate) fn veil_paper(
     let t = Instant::now();
     let (d, veil) = decide_veil(run, fovea, pixels, lum)?;
     time.analysis_ms += ms_since(t);
-    Ok((d, Some(veil)))
+    Ok((d, veil))
 }
