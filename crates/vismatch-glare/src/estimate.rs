@@ -15,14 +15,15 @@ use crate::sum::{to_f32, Sources};
 use crate::{GlareError, VeilParams, VeilWeight};
 
 /// Blocks within this many block steps of the receiver's own (in both directions) are summed
-/// sample by sample: with 3, a far block's nearest member is at least 3 block sides away, 4.2
-/// times the block's half-diagonal.
+/// sample by sample: with 2, a far block's nearest member is at least 2 block sides away, 2.8
+/// times the block's half-diagonal. (1 was faster but 11% off on a 40×30 grid; 3 was within
+/// 0.8% but no faster than the exact sum below 83×62.)
 pub const NEAR_BLOCKS: usize = 2;
 
 /// The largest relative error of [`veil_estimate`] against [`crate::veil`] on the tests' grids
-/// (seeded noise with bright sources at 2%, on 40×30 to 180×180 perspective and fisheye grids),
-/// channel by channel, rounded up: what a caller should allow for. Checked by the unit test
-/// `estimate_is_within_its_stated_error`.
+/// (seeded noise with 2% bright sources on 7×5, 40×30 and 83×62 perspective grids and a 90×90
+/// grid of a 180° fisheye: worst 3.8%, on 40×30), channel by channel, rounded up: what a caller
+/// should allow for. Checked by the unit test `estimate_is_within_its_stated_error`.
 pub const ESTIMATE_ERROR: f64 = 0.05;
 
 /// Block side for an `n`-sample grid: about the size that balances the far blocks (n/b²)
@@ -66,8 +67,9 @@ impl Blocks {
 }
 
 /// An estimate of [`crate::veil`] on a `fw`×`fh` grid (row-major), within [`ESTIMATE_ERROR`]
-/// of it on the tests' grids, at a fraction of the cost: about n·(n/b² + 49b²) weights instead
-/// of n², b the block side ([`NEAR_BLOCKS`] = 3). Same arguments, units and edge rules as
+/// of it on the tests' grids, at a fraction of the cost: about n·(n/b² + 25b²) weights instead
+/// of n², b the block side ([`NEAR_BLOCKS`] = 2); measured in release builds, 57% of the exact
+/// sum's time on a 42×31 grid, 31% on 83×62, 15% on 180×180 (`time_against_the_exact_sum`). Same arguments, units and edge rules as
 /// [`crate::veil`]; the result does not depend on the number of threads.
 ///
 /// # Errors

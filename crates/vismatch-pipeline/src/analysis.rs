@@ -274,18 +274,15 @@ pub(crate) fn predict_veil(
 pub(crate) fn veil_decision(p: &VeilPrediction, applied: bool, estimated: bool) -> EffectDecision {
     let (la, jnd, area) = (p.la, p.jnd, p.area);
     let how = if estimated {
-        format!(
-            " (from the estimated veil, allowed {:.0}% either way)",
-            100.0 * vismatch_glare::ESTIMATE_ERROR
-        )
+        format!("the estimated veil, ±{:.0}%; ", 100.0 * vismatch_glare::ESTIMATE_ERROR)
     } else {
         String::new()
     };
     let reason = if applied {
         let low = if estimated { format!("at least {:.1} and ", p.low) } else { String::new() };
         format!(
-            "applied: the veil would change the picture by {low}up to {:.1} code values{how} \
-             (where it adds {:.1}% to the local adaptation of {la:.3e} cd/m²), more than the \
+            "applied: the veil would change the picture by {low}up to {:.1} code values \
+             ({how}where it adds {:.1}% to the local adaptation of {la:.3e} cd/m²), more than the \
              visibility threshold of {VISIBLE_STEP_CODES} on {area:.1}% of the view (the \
              display's JND there is {jnd:.1} codes)",
             p.high,
@@ -293,7 +290,7 @@ pub(crate) fn veil_decision(p: &VeilPrediction, applied: bool, estimated: bool) 
         )
     } else {
         format!(
-            "skipped: the largest predicted change is {:.2} code values{how} (where the veil \
+            "skipped: the largest predicted change is {:.2} code values ({how}where the veil \
              adds {:.2}% to the local adaptation of {la:.3e} cd/m²), within the visibility \
              threshold of {VISIBLE_STEP_CODES} code value (the display's JND there is {jnd:.1} \
              codes)",
