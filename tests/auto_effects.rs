@@ -146,6 +146,22 @@ fn r5_veil_skipped_over_pcond_range_just_under_threshold() {
     check(scenes::ramp(), &expect);
 }
 
+/// On a 130×130 foveal grid the estimate decides a plainly invisible veil without the exact
+/// sum, and leaves a borderline one to it; both skips keep the contract.
+#[test]
+fn r5_wide_views_decide_the_veil_from_the_estimate_when_they_can() {
+    let d = tempfile::tempdir().unwrap();
+    for (scene, estimated) in [(scenes::wide3(), true), (scenes::wide10(), false)] {
+        let input =
+            write_hdr(d.path(), &format!("{}.hdr", scene.name), &scene.pixels, Some(scene.view));
+        let (_, report) = run(d.path(), &input, &format!("{}-explain", scene.name), &[]);
+        let reason = report["effects"]["veil"]["reason"].as_str().unwrap_or("");
+        assert_eq!(reason.contains("the estimated veil"), estimated, "{}: {reason}", scene.name);
+        let expect = Expect { auto: [Some(false), None, None], ..Expect::default() };
+        check_scene(d.path(), &input, scene.name, &expect, &[]);
+    }
+}
+
 #[test]
 fn r5_acuity_and_colour_skipped_where_pcond_applies_them() {
     let expect = Expect {

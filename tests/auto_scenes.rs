@@ -143,8 +143,36 @@ pub(crate) fn tint() -> Scene {
     }
 }
 
+/// A smooth `ratio`:1 ramp seen through a 130° fisheye at one pixel per degree: a 130×130
+/// foveal grid, large enough for the veil to be decided from the estimate first.
+fn wide_ramp(ratio: f32) -> Array3<f32> {
+    grey(130, 130, |x, _| 10.0 * ratio.powf(x as f32 / 129.0))
+}
+
+/// [`wide_ramp`] at 3:1: the estimated veil is plainly invisible, so the exact sum is never
+/// computed.
+pub(crate) fn wide3() -> Scene {
+    Scene {
+        name: "wide-ramp-3to1",
+        pixels: wide_ramp(3.0),
+        view: "-vta -vh 130 -vv 130",
+        about: "3:1 ramp, 130° fisheye (estimate decides)",
+    }
+}
+
+/// [`wide_ramp`] at 10:1: the estimate cannot decide, the exact sum does, just under the
+/// threshold.
+pub(crate) fn wide10() -> Scene {
+    Scene {
+        name: "wide-ramp-10to1",
+        pixels: wide_ramp(10.0),
+        view: "-vta -vh 130 -vv 130",
+        about: "10:1 ramp, 130° fisheye (exact sum decides)",
+    }
+}
+
 /// Every scene, in the order of the table.
 #[allow(dead_code, reason = "the tests use the scenes one by one, the table all of them")]
 pub(crate) fn all() -> Vec<Scene> {
-    vec![panel(), ramp(), night(), corner(), checker(), faint(), tint()]
+    vec![panel(), ramp(), wide3(), wide10(), night(), corner(), checker(), faint(), tint()]
 }

@@ -17,7 +17,7 @@ use crate::{GlareError, VeilParams, VeilWeight};
 /// Blocks within this many block steps of the receiver's own (in both directions) are summed
 /// sample by sample: with 2, a far block's nearest member is at least 2 block sides away, 2.8
 /// times the block's half-diagonal. (1 was faster but 11% off on a 40×30 grid; 3 was within
-/// 0.8% but no faster than the exact sum below 83×62.)
+/// 0.8% but slower than the exact sum on a 42×31 grid.)
 pub const NEAR_BLOCKS: usize = 2;
 
 /// The largest relative error of [`veil_estimate`] against [`crate::veil`] on the tests' grids

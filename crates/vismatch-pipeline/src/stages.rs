@@ -136,13 +136,15 @@ impl EffectRun<'_> {
     }
 }
 
-/// Foveal grids with at least this many samples decide the veil from
-/// [`vismatch_glare::veil_estimate`] first, and compute the exact sum only when the estimate
-/// cannot decide. Measured in release builds on the development machine (2 cores, loaded by
-/// other builds): the estimate took 57% of the exact sum's time on a 42×31 grid, 31% on 83×62
-/// and 15% on 180×180, so it pays from grids of a few thousand samples on (the office views are
-/// 83×62, a 170° strip 170×20).
-pub(crate) const ESTIMATE_MIN_SAMPLES: usize = 3000;
+/// Foveal grids with at least this many samples (128×128: views wider than about 128°, such
+/// as fisheyes and panoramas) decide the veil from [`vismatch_glare::veil_estimate`] first, and
+/// compute the exact sum only when the estimate cannot decide. Measured in release builds on
+/// the development machine (2 cores, loaded by other builds): the estimate took 57% of the
+/// exact sum's time on a 42×31 grid, 31% on 83×62 and 15% on 180×180. Below this size the
+/// exact sum is at most a few hundred milliseconds and the estimate's ±5% allowance would push
+/// borderline scenes to the exact sum anyway (a 170×20 strip: estimate 1.09 codes, exact
+/// 0.62), so it would mostly add its cost; above it, a skip saves seconds.
+pub(crate) const ESTIMATE_MIN_SAMPLES: usize = 16_384;
 
 /// The paper mode's `auto` veil decision ([`crate::analysis::predict_veil`]), and the exact
 /// foveal veil when it was computed, for the veil stage to reuse. On large grids the estimate
