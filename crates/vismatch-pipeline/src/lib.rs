@@ -9,7 +9,10 @@
 //! each point of the picture, for every RADIANCE projection and
 //! equirectangular panoramas), [`fovea`] (the 1° foveal image of eq 1),
 //! [`census`] (bad-pixel repair and luminance statistics) and [`display`]
-//! (colour conversion and gamut clipping).
+//! (colour conversion and gamut clipping). [`analysis`] holds the thresholds by
+//! which `auto` decides each human-vision effect from the change it would make
+//! to the 8-bit output (docs/auto-effects.md); [`effects`] the decisions' shape
+//! and pcond's own rules.
 //!
 //! ```
 //! use ndarray::Array3;
