@@ -114,7 +114,15 @@ fn one_by_4000_is_the_transpose_of_4000_by_1() {
 fn a_picture_smaller_than_one_foveal_sample_is_mapped_linearly() {
     // Half a degree across: every foveal sample averages the 10/1000 cd/m² checker to the same
     // adaptation level, so the scene "fits" and the linear operator keeps the checker's 100:1.
-    let config = Config { fov: Some((0.5, Some(0.375))), ..Config::default() };
+    // The mapping alone: at 0.002° a pixel the eye resolves none of the checker, so `auto`
+    // blurs it away (issue 5's analysis), which is right but not what this case is about.
+    let config = Config {
+        fov: Some((0.5, Some(0.375))),
+        veil: Effect::Off,
+        acuity: Effect::Off,
+        color: Effect::Off,
+        ..Config::default()
+    };
     let r = render("smaller-than-fovea.hdr", &config);
     assert_eq!((r.report.fovea.width, r.report.fovea.height), (2, 2), "the 2×2 minimum");
     assert_eq!(r.report.input.fov_deg, [0.5, 0.375], "the view asked for");
@@ -199,7 +207,9 @@ fn hot_pixels_are_white_and_glare_around_them() {
 fn a_scene_that_fits_the_display_is_mapped_linearly() {
     let p = load("fits-display.hdr");
     let want = world(&p, 5, 31) / world(&p, 5, 0);
-    let r = map(p, &Config::default(), Target::Native);
+    // Without the veil, which `auto` applies here (it adds 8.7% to the adaptation next to the
+    // bright end: 26 code values; pcond's 90:1 rule would skip it): the mapping alone.
+    let r = map(p, &no_veil(), Target::Native);
     assert!(r.report.contrast.linear_fallback, "50:1 fits 100:1");
     let got = f64::from(v(&r, 5, 31) / v(&r, 5, 0));
     assert!((got / want - 1.0).abs() < 1e-4, "contrast kept exactly: {got} vs {want}");

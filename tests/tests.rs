@@ -4,6 +4,8 @@
 mod util;
 
 mod accuracy;
+mod auto_effects;
+mod auto_scenes;
 mod bad_files;
 mod cli;
 mod corpus;

@@ -16,6 +16,8 @@
 //! 4. For large grids (a 180° fisheye has 32 400 samples, a 360° panorama 64 800), [`veil_with`]
 //!    and [`VeilSum::Tree`] group distant sources: O(n log n) instead of O(n²), with a stated
 //!    error bound; [`veil`] is the direct sum, the reference.
+//! 5. [`veil_estimate`] estimates the veil within [`ESTIMATE_ERROR`] at a fraction of the cost of
+//!    [`veil`], for deciding whether a scene's veil is visible before paying for it.
 //!
 //! ```
 //! use glam::DVec3;
@@ -58,12 +60,14 @@
 
 mod apply;
 mod error;
+mod estimate;
 mod params;
 mod sum;
 mod tree;
 
 pub use apply::{apply_to_picture, apply_to_picture_with, VeilEdges};
 pub use error::GlareError;
+pub use estimate::{veil_estimate, ESTIMATE_ERROR, NEAR_BLOCKS};
 pub use params::{VeilParams, VeilWeight, MIN_SEPARATION};
 pub use sum::{adapt, veil};
 pub use tree::{veil_with, VeilSum};

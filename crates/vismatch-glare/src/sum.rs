@@ -73,7 +73,12 @@ impl Sources {
 
     /// Σ w, Σ w·R, Σ w·G, Σ w·B over the sources in `range`, seen from unit direction `r`.
     #[inline(always)]
-    fn sums(&self, r: [f64; 3], range: std::ops::Range<usize>, weight: VeilWeight) -> [f64; 4] {
+    pub(crate) fn sums(
+        &self,
+        r: [f64; 3],
+        range: std::ops::Range<usize>,
+        weight: VeilWeight,
+    ) -> [f64; 4] {
         let (x, y, z) = (&self.x[range.clone()], &self.y[range.clone()], &self.z[range.clone()]);
         let (cr, cg, cb) =
             (&self.rgb[0][range.clone()], &self.rgb[1][range.clone()], &self.rgb[2][range]);

@@ -9,7 +9,10 @@
 //! each point of the picture, for every RADIANCE projection and
 //! equirectangular panoramas), [`fovea`] (the 1° foveal image of eq 1),
 //! [`census`] (bad-pixel repair and luminance statistics) and [`display`]
-//! (colour conversion and gamut clipping).
+//! (colour conversion and gamut clipping). [`analysis`] holds the thresholds by
+//! which `auto` decides each human-vision effect from the change it would make
+//! to the 8-bit output (docs/auto-effects.md); [`effects`] the decisions' shape
+//! and pcond's own rules.
 //!
 //! ```
 //! use ndarray::Array3;
@@ -30,6 +33,7 @@
 //! # Ok::<(), vismatch_pipeline::PipelineError>(())
 //! ```
 
+pub mod analysis;
 pub mod census;
 pub mod config;
 pub mod display;
@@ -40,6 +44,7 @@ mod num;
 mod operator;
 pub mod points;
 pub mod report;
+mod stages;
 pub mod view;
 
 pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING};
