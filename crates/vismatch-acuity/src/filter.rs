@@ -32,7 +32,7 @@ pub enum LevelRule {
 
 impl LevelRule {
     /// The blur size in pixels for resolution `ppd` and acuity `r` (cycles/degree).
-    fn size(self, ppd: f64, r: f64) -> f64 {
+    pub(crate) fn size(self, ppd: f64, r: f64) -> f64 {
         match self {
             LevelRule::Paper => ppd / (2.0 * r),
             LevelRule::Pcond => std::f64::consts::SQRT_2 * ppd / r,
@@ -56,7 +56,7 @@ impl LevelRule {
 /// ((i+½)/fw, (j+½)/fh) of the picture; clamped at the edges (never extrapolated, unlike
 /// `pcond`'s `acuscan`, which extrapolates the outer half-cell linearly).
 #[derive(Clone, Copy, Debug)]
-struct GridPos {
+pub(crate) struct GridPos {
     i0: usize,
     i1: usize,
     t: f64,
@@ -74,7 +74,89 @@ fn lerp2(v: &[f64], fw: usize, gx: GridPos, gy: GridPos) -> f64 {
     (1.0 - gy.t) * top + gy.t * bot
 }
 
-fn validate(
+/// The blur size each pixel needs, as both filters (the mip-map and the exact Gaussian)
+/// compute it: La and ppd (or, for [`LevelRule::Pcond`], the sample size) interpolated from the
+/// foveal grid, then [`LevelRule::size`].
+pub(crate) struct BlurSizes<'a> {
+    la: &'a [f64],
+    ppd: &'a [f64],
+    fw: usize,
+    fh: usize,
+    rule: LevelRule,
+    /// pcond's rule interpolates the sample size itself, computed at each foveal sample.
+    rate: Vec<f64>,
+    /// Per foveal cell: whether any pixel in it can need a blur.
+    needs: Vec<bool>,
+    columns: Vec<GridPos>,
+}
+
+impl<'a> BlurSizes<'a> {
+    /// Sizes for a picture `w` pixels wide on an `fw`×`fh` grid (arguments already validated).
+    pub(crate) fn new(
+        la: &'a [f64],
+        ppd: &'a [f64],
+        fw: usize,
+        fh: usize,
+        w: usize,
+        rule: LevelRule,
+    ) -> Self {
+        let r: Vec<f64> = la.iter().map(|&l| acuity(l).get()).collect();
+        let rate: Vec<f64> = match rule {
+            LevelRule::Paper => Vec::new(),
+            LevelRule::Pcond => r.iter().zip(ppd).map(|(&r, &p)| rule.size(p, r)).collect(),
+        };
+        // Per foveal cell (the square between four samples): can any pixel in it need a blur?
+        // R is monotonic in La and bilinear weights are convex, so the pixel's R is at least
+        // the corners' least and its ppd at most their greatest (and likewise for pcond's
+        // interpolated rate).
+        let cell = |i: usize, j: usize| -> bool {
+            let (i1, j1) = ((i + 1).min(fw - 1), (j + 1).min(fh - 1));
+            let idx = [j * fw + i, j * fw + i1, j1 * fw + i, j1 * fw + i1];
+            match rule {
+                LevelRule::Paper => {
+                    let rmin = idx.iter().map(|&k| r[k]).fold(f64::INFINITY, f64::min);
+                    let pmax = idx.iter().map(|&k| ppd[k]).fold(0.0, f64::max);
+                    rule.size(pmax, rmin) > 1.0
+                }
+                LevelRule::Pcond => idx.iter().any(|&k| rate[k] > 1.0),
+            }
+        };
+        let needs =
+            (0..fh).flat_map(|j| (0..fw).map(move |i| (i, j))).map(|(i, j)| cell(i, j)).collect();
+        let columns = (0..w).map(|x| grid_pos(x, w, fw)).collect();
+        BlurSizes { la, ppd, fw, fh, rule, rate, needs, columns }
+    }
+
+    /// Whether any pixel can need a blur.
+    pub(crate) fn any(&self) -> bool {
+        self.needs.contains(&true)
+    }
+
+    /// The grid position of row `y` of a picture `h` rows high.
+    pub(crate) fn row(&self, y: usize, h: usize) -> GridPos {
+        grid_pos(y, h, self.fh)
+    }
+
+    /// The blur size (pixels, > 1) of pixel column `x` in the row at `gy`, or `None` when the
+    /// pixel needs no blur.
+    pub(crate) fn size(&self, x: usize, gy: GridPos) -> Option<f64> {
+        let gx = self.columns[x];
+        if !self.needs[gy.i0 * self.fw + gx.i0] {
+            return None;
+        }
+        let size = match self.rule {
+            LevelRule::Paper => {
+                let l = lerp2(self.la, self.fw, gx, gy);
+                let ppd = lerp2(self.ppd, self.fw, gx, gy);
+                self.rule.size(ppd, acuity(l).get())
+            }
+            LevelRule::Pcond => lerp2(&self.rate, self.fw, gx, gy),
+        };
+        (size > 1.0).then_some(size)
+    }
+}
+
+pub(crate) fn validate(
     pixels: &ArrayView3<f32>,
     la: &[f64],
     ppd: &[f64],
@@ -143,55 +225,17 @@ pub fn blur_to_acuity_with(
 ) -> Result<Array3<f32>, AcuityError> {
     validate(&pixels, la, pixels_per_degree, fw, fh)?;
     let (h, w, _) = pixels.dim();
-    let r: Vec<f64> = la.iter().map(|&l| acuity(l).get()).collect();
-    // pcond's rule interpolates the sample rate itself.
-    let rate: Vec<f64> = match rule {
-        LevelRule::Paper => Vec::new(),
-        LevelRule::Pcond => {
-            r.iter().zip(pixels_per_degree).map(|(&r, &p)| rule.size(p, r)).collect()
-        }
-    };
-    // Per foveal cell (the square between four samples): can any pixel in it need a blur? R is
-    // monotonic in La and bilinear weights are convex, so the pixel's R is at least the corners'
-    // least and its ppd at most their greatest (and likewise for pcond's interpolated rate).
-    let cell = |i: usize, j: usize| -> bool {
-        let (i1, j1) = ((i + 1).min(fw - 1), (j + 1).min(fh - 1));
-        let idx = [j * fw + i, j * fw + i1, j1 * fw + i, j1 * fw + i1];
-        match rule {
-            LevelRule::Paper => {
-                let rmin = idx.iter().map(|&k| r[k]).fold(f64::INFINITY, f64::min);
-                let pmax = idx.iter().map(|&k| pixels_per_degree[k]).fold(0.0, f64::max);
-                rule.size(pmax, rmin) > 1.0
-            }
-            LevelRule::Pcond => idx.iter().any(|&k| rate[k] > 1.0),
-        }
-    };
-    let needs: Vec<bool> =
-        (0..fh).flat_map(|j| (0..fw).map(move |i| (i, j))).map(|(i, j)| cell(i, j)).collect();
-    if !needs.contains(&true) {
+    let sizes = BlurSizes::new(la, pixels_per_degree, fw, fh, w, rule);
+    if !sizes.any() {
         return Ok(pixels.to_owned());
     }
     let pyr = Pyramid::new(pixels)?;
-    let columns: Vec<GridPos> = (0..w).map(|x| grid_pos(x, w, fw)).collect();
     let mut out = Array3::<f32>::zeros((h, w, 3));
     out.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, mut row)| {
-        let gy = grid_pos(y, h, fh);
+        let gy = sizes.row(y, h);
         let src = pixels.index_axis(Axis(0), y);
-        for (x, &gx) in columns.iter().enumerate() {
-            let level = if needs[gy.i0 * fw + gx.i0] {
-                let size = match rule {
-                    LevelRule::Paper => {
-                        let l = lerp2(la, fw, gx, gy);
-                        let ppd = lerp2(pixels_per_degree, fw, gx, gy);
-                        rule.size(ppd, acuity(l).get())
-                    }
-                    LevelRule::Pcond => lerp2(&rate, fw, gx, gy),
-                };
-                (size > 1.0).then(|| rule.level(size))
-            } else {
-                None
-            };
-            match level {
+        for x in 0..w {
+            match sizes.size(x, gy).map(|size| rule.level(size)) {
                 Some(level) => {
                     let v = pyr.sample(x as f64, y as f64, level);
                     for c in 0..3 {

@@ -11,6 +11,9 @@
 //!    foveal grid in, the blurred picture out. [`blur_to_acuity_with`] takes a [`LevelRule`]
 //!    for `pcond`'s sample-size rule.
 //! 3. [`Pyramid`] is the mip-map it samples, usable on its own.
+//! 4. [`blur_to_acuity_exact`] is the slow, obviously correct reference beside the mip-map: a
+//!    spatially varying Gaussian (σ = s/√12 for the rule's box of s pixels) summed directly,
+//!    O(N·σ²). [`blur_to_acuity_using`] picks either by an [`AcuityFilter`].
 //!
 //! ```
 //! use ndarray::Array3;
@@ -49,11 +52,16 @@
 
 mod acuity;
 mod error;
+mod exact;
 mod filter;
 mod num;
 mod pyramid;
 
 pub use acuity::{acuity, acuity_unclamped, CyclesPerDegree, ACUITY_FLOOR, ACUITY_FLOOR_LUMINANCE};
 pub use error::AcuityError;
+pub use exact::{
+    blur_to_acuity_exact, blur_to_acuity_using, gaussian_sigma, AcuityFilter,
+    EXACT_TRUNCATION_SIGMAS,
+};
 pub use filter::{blur_to_acuity, blur_to_acuity_with, LevelRule};
 pub use pyramid::Pyramid;

@@ -1,11 +1,11 @@
-//! Property tests: for any non-negative picture, adaptation grid and resolution, the filter's
+//! Property tests: for any non-negative picture, adaptation grid and resolution, either filter's
 //! output is finite, non-negative and bounded by the input's range (every output is a convex
 //! combination of input pixels), and the pyramid keeps the mean at every level.
 
 use ndarray::Array3;
 use proptest::collection::vec;
 use proptest::prelude::*;
-use vismatch_acuity::{blur_to_acuity_with, LevelRule, Pyramid};
+use vismatch_acuity::{blur_to_acuity_using, AcuityFilter, LevelRule, Pyramid};
 
 fn picture() -> impl Strategy<Value = Array3<f32>> {
     (1usize..24, 1usize..24).prop_flat_map(|(h, w)| {
@@ -32,10 +32,12 @@ proptest! {
 
     #[test]
     fn output_is_finite_nonnegative_and_within_input_range(
-        p in picture(), (fw, fh, la, ppd) in grid(), pcond in any::<bool>()
+        p in picture(), (fw, fh, la, ppd) in grid(), pcond in any::<bool>(), exact in any::<bool>()
     ) {
         let rule = if pcond { LevelRule::Pcond } else { LevelRule::Paper };
-        let out = blur_to_acuity_with(p.view(), &la, &ppd, fw, fh, rule).expect("valid input");
+        let filter = if exact { AcuityFilter::ExactGaussian } else { AcuityFilter::MipMap };
+        let out = blur_to_acuity_using(p.view(), &la, &ppd, fw, fh, rule, filter)
+            .expect("valid input");
         prop_assert_eq!(out.dim(), p.dim(), "shape");
         for c in 0..3 {
             let ch = p.slice(ndarray::s![.., .., c]);
