@@ -1,12 +1,13 @@
 //! Criterion benches of the human-vision stages, each alone: the veil for
 //! both weights on grids up to a 180° fisheye (180×180 samples), the
-//! acuity pyramid and per-pixel filter, and the mesopic colour pass.
+//! acuity pyramid and per-pixel filter, the paper's mip-map against the exact spatially
+//! varying Gaussian (`acuity-filter-*`, by adaptation luminance), and the mesopic colour pass.
 //! `cargo bench --bench human -- veil`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ndarray::Array3;
 use std::hint::black_box;
-use vismatch::acuity::{blur_to_acuity, Pyramid};
+use vismatch::acuity::{blur_to_acuity, blur_to_acuity_using, AcuityFilter, LevelRule, Pyramid};
 use vismatch::color::{apply_mesopic, rgb_to_xyz, Chromaticities, Mesopic};
 use vismatch::glare::{veil, VeilParams, VeilWeight};
 use vismatch::pipeline::{fovea::sample_geometry, View, ViewOptions};
@@ -66,6 +67,35 @@ fn human(c: &mut Criterion) {
         });
     }
     g.finish();
+
+    // Accuracy as a parameter: the same 512×384 picture at 32 pixels/degree, wholly blurred at
+    // three adaptation levels (boxes of 3.0, 5.3 and 8.6 pixels; exact σ = 0.87, 1.5, 2.5).
+    // The mip-map's time hardly depends on the blur; the exact sum grows as σ².
+    let (w2, h2) = (512, 384);
+    let pic2 = picture(w2, h2);
+    for filter in [AcuityFilter::MipMap, AcuityFilter::ExactGaussian] {
+        let mut g = c.benchmark_group(format!("acuity-filter-{filter:?}-512x384"));
+        g.sample_size(10);
+        for la in [1e-2, 1e-3, 1e-4] {
+            let las = vec![la; fw * fh];
+            let ppd = vec![32.0; fw * fh];
+            g.bench_with_input(BenchmarkId::from_parameter(la), &las, |b, las| {
+                b.iter(|| {
+                    blur_to_acuity_using(
+                        black_box(pic2.view()),
+                        las,
+                        &ppd,
+                        fw,
+                        fh,
+                        LevelRule::Paper,
+                        filter,
+                    )
+                    .expect("blur")
+                })
+            });
+        }
+        g.finish();
+    }
 
     let mut g = c.benchmark_group("color");
     g.sample_size(10);

@@ -64,3 +64,58 @@ fn tabulated_mapping_matches_the_exact_one_to_one_code_value() {
     // A 1e-5 relative error moves a value across a rounding boundary only rarely.
     assert!(differing * 1000 <= exact.len(), "{differing} of {} values differ", exact.len());
 }
+
+/// A dark wall, 10⁻⁴ to 10⁻¹ cd/m² from left to right (a log gradient), textured with ±50%
+/// vertical bars of period 6 pixels in the top half and a ±50% checker of 2-pixel squares in
+/// the bottom half, seen 10° across: about 25 pixels per degree, so the acuity blur spans
+/// from ≈ 7 pixels on the left (R ≈ 1.9 cycles/degree) to ≈ 1 on the right.
+fn dark_texture(w: usize, h: usize) -> ndarray::Array3<f32> {
+    let mut p = gradient(w, h, 1e-4, 1e-1);
+    for ((y, x, _), v) in p.indexed_iter_mut() {
+        let bright = if y < h / 2 { (x / 3) % 2 == 0 } else { (x / 2 + y / 2) % 2 == 0 };
+        *v *= if bright { 1.5 } else { 0.5 };
+    }
+    p
+}
+
+#[test]
+fn exact_gaussian_acuity_matches_the_mip_map_within_the_measured_bound() {
+    let dir = tempfile::tempdir().expect("dir");
+    let view = Some("-vtv -vh 10 -vv 7.5");
+    let input = write_hdr(dir.path(), "dark.hdr", &dark_texture(256, 192), view);
+    let run = |acuity: &str, extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        vismatch()
+            .arg(&input)
+            .arg("-o")
+            .arg(&out)
+            .args(["--acuity", acuity])
+            .args(extra)
+            .assert()
+            .success();
+        codes(&out)
+    };
+    let exact = run("on", &["--acuity-exact"], "exact.png");
+    let mip = run("on", &[], "mip.png");
+    let sharp = run("off", &[], "sharp.png");
+    assert_eq!(exact.len(), mip.len(), "same size");
+    let sorted = |a: &[u8], b: &[u8]| {
+        let mut d: Vec<u8> = a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).collect();
+        d.sort_unstable();
+        d
+    };
+    let (diff, effect) = (sorted(&exact, &mip), sorted(&sharp, &exact));
+    let (p99, worst) = (diff[diff.len() * 99 / 100], diff[diff.len() - 1]);
+    // Measured on this scene (147 456 code values): the mip-map differs from the exact
+    // Gaussian by 0 on 34% of them and by at most 1 on 51%; p99 9, max 13 code values (mean
+    // 2.2). The acuity loss itself is p99 10, max 11 with the exact Gaussian (against
+    // --acuity off) and p99 14, max 17 with the mip-map. The mip-map is the paper's
+    // approximation, not a rounding of the reference: its kernel has about √3 times the box's
+    // σ and depends on each pixel's place on the level grid (crates/vismatch-acuity
+    // tests/exact.rs), so on texture at the resolution limit it removes more contrast than the
+    // reference, by up to about as much again. The bounds are the measured figures plus one.
+    assert!(p99 <= 10, "99th percentile difference {p99} code values");
+    assert!(worst <= 14, "largest difference {worst} code values");
+    assert!(worst > 0, "--acuity-exact reaches the filter");
+    assert!(effect[effect.len() * 99 / 100] >= 8, "the scene does lose acuity");
+}

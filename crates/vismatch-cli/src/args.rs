@@ -80,6 +80,10 @@ pub(crate) struct LowArgs {
     /// Loss of acuity in the dark (paper §5.3).
     #[arg(long, value_enum, default_value = "auto")]
     pub(crate) acuity: EffectArg,
+    /// Blur to acuity with an exact spatially varying Gaussian instead of the paper's mip-map
+    /// (the reference; far slower where the blur is wide).
+    #[arg(long)]
+    pub(crate) acuity_exact: bool,
     /// Mesopic colour loss (paper §5.2).
     #[arg(long, value_enum, default_value = "auto")]
     pub(crate) color: EffectArg,
@@ -209,6 +213,7 @@ impl LowArgs {
             veil_opening: self.veil_opening,
             map_exact: self.map_exact,
             acuity: self.acuity.effect(),
+            acuity_exact: self.acuity_exact,
             color: self.color.effect(),
             ..Config::default()
         };

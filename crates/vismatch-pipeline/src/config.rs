@@ -112,6 +112,10 @@ pub struct Config {
     pub map_exact: bool,
     /// Loss of acuity (§5.3, eq 15).
     pub acuity: Effect,
+    /// Blur to acuity with the exact spatially varying Gaussian (σ = s/√12 for the level
+    /// rule's box of s pixels, summed directly, O(N·σ²)) instead of the paper's mip-map
+    /// (`vismatch_acuity::AcuityFilter`): the reference, much slower where the blur is wide.
+    pub acuity_exact: bool,
     /// Mesopic colour loss (§5.2, eq 13).
     pub color: Effect,
     /// Weight foveal samples toward the view centre (pcond `-w`).
@@ -151,6 +155,7 @@ impl Default for Config {
             veil_opening: None,
             map_exact: false,
             acuity: Effect::Auto,
+            acuity_exact: false,
             color: Effect::Auto,
             center_weighted: false,
             fixations: None,

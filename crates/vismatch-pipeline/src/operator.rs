@@ -18,7 +18,7 @@ use crate::view::{default_view, View, ViewError, ViewOptions, ViewSource};
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
 use std::time::Instant;
-use vismatch_acuity::LevelRule;
+use vismatch_acuity::{AcuityFilter, LevelRule};
 use vismatch_color::{Mesopic, ScotopicModel};
 use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
 use vismatch_histogram::{
@@ -320,13 +320,16 @@ pub fn run(
             Compat::Paper => LevelRule::Paper,
             Compat::Pcond => LevelRule::Pcond,
         };
-        pixels = vismatch_acuity::blur_to_acuity_with(
+        let filter =
+            if config.acuity_exact { AcuityFilter::ExactGaussian } else { AcuityFilter::MipMap };
+        pixels = vismatch_acuity::blur_to_acuity_using(
             pixels.view(),
             &fovea.luminance,
             &ppd,
             fovea.width,
             fovea.height,
             rule,
+            filter,
         )?;
         timings.acuity = Some(ms_since(t));
     }
