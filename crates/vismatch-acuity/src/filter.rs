@@ -211,6 +211,11 @@ pub fn blur_to_acuity(
 /// parallel, each computed by one thread, so the output does not depend on the thread count;
 /// for finite non-negative input the output is finite and non-negative.
 ///
+/// [`crate::blur_to_acuity_exact`] is the reference beside it: the same blur sizes, each pixel
+/// a directly summed Gaussian of σ = s/√12. The mip-map's kernel is wider than that (on average
+/// √3 times the σ at power-of-two sizes, from the bilinear reconstruction within a level) and
+/// varies with the pixel's place on the level's grid; docs/accuracy-acuity.md has the figures.
+///
 /// # Errors
 /// [`AcuityError::InvalidShape`] for an empty or non-RGB picture, [`AcuityError::InvalidGrid`]
 /// for a zero-sized grid, [`AcuityError::GridLength`] when a slice is not fw·fh long, and
