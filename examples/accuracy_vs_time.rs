@@ -111,6 +111,15 @@ fn knobs() -> Vec<Knob> {
             veil_map: None,
         },
         Knob {
+            name: "acuity filter",
+            base: |c| c.acuity = Effect::On,
+            variants: vec![
+                Variant { label: "exact Gaussian", apply: |c| c.acuity_exact = true },
+                Variant { label: "mip-map (default)", apply: |_| {} },
+            ],
+            veil_map: None,
+        },
+        Knob {
             name: "per-pixel mapping",
             base: |_| {},
             variants: vec![
