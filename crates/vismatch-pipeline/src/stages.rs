@@ -15,7 +15,7 @@ use crate::operator::{
 use crate::report::{ms_since, ContrastReport};
 use ndarray::Array3;
 use std::time::Instant;
-use vismatch_acuity::LevelRule;
+use vismatch_acuity::{AcuityFilter, LevelRule};
 use vismatch_color::{Mesopic, ScotopicModel};
 use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
 use vismatch_histogram::{DisplayRange, HistogramSpec, LogHistogram};
@@ -107,13 +107,19 @@ impl EffectRun<'_> {
             Compat::Paper => LevelRule::Paper,
             Compat::Pcond => LevelRule::Pcond,
         };
-        Ok(vismatch_acuity::blur_to_acuity_with(
+        let filter = if self.config.acuity_exact {
+            AcuityFilter::ExactGaussian
+        } else {
+            AcuityFilter::MipMap
+        };
+        Ok(vismatch_acuity::blur_to_acuity_using(
             pixels.view(),
             &fovea.luminance,
             &self.ppd,
             fovea.width,
             fovea.height,
             rule,
+            filter,
         )?)
     }
 
