@@ -11,7 +11,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::sum::{to_f32, Sources};
+use crate::sum::{checked_sources, to_f32, Sources};
 use crate::{GlareError, VeilParams, VeilWeight};
 
 /// Blocks within this many block steps of the receiver's own (in both directions) are summed
@@ -82,18 +82,10 @@ pub fn veil_estimate(
     fh: usize,
     params: &VeilParams,
 ) -> Result<Vec<[f32; 3]>, GlareError> {
-    params.validate()?;
-    if directions.len() != colors.len() {
-        return Err(GlareError::LengthMismatch {
-            what: "directions against colours",
-            left: directions.len(),
-            right: colors.len(),
-        });
-    }
+    let src = checked_sources(directions, colors, params)?;
     if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(directions.len()) {
         return Err(GlareError::GridMismatch { fw, fh, samples: directions.len() });
     }
-    let src = Sources::new(directions, colors)?;
     let b = block_side(directions.len());
     let (bw, bh) = (fw.div_ceil(b), fh.div_ceil(b));
     let mut blocks = Blocks::default();
