@@ -146,18 +146,22 @@ fn r5_veil_skipped_over_pcond_range_just_under_threshold() {
     check(scenes::ramp(), &expect);
 }
 
-/// On a 130×130 foveal grid the estimate decides a plainly invisible veil without the exact
-/// sum, and leaves a borderline one to it; both skips keep the contract.
+/// On a 130×130 foveal grid, with the exact O(n²) sum asked for (`--veil-opening 0`; the
+/// default grouped sum decides directly), the estimate decides a plainly invisible veil without
+/// the sum, and leaves a borderline one to it; both skips keep the contract, and so does the
+/// default.
 #[test]
 fn r5_wide_views_decide_the_veil_from_the_estimate_when_they_can() {
     let d = tempfile::tempdir().unwrap();
+    let exact = ["--veil-opening", "0"];
     for (scene, estimated) in [(scenes::wide3(), true), (scenes::wide10(), false)] {
         let input =
             write_hdr(d.path(), &format!("{}.hdr", scene.name), &scene.pixels, Some(scene.view));
-        let (_, report) = run(d.path(), &input, &format!("{}-explain", scene.name), &[]);
+        let (_, report) = run(d.path(), &input, &format!("{}-explain", scene.name), &exact);
         let reason = report["effects"]["veil"]["reason"].as_str().unwrap_or("");
         assert_eq!(reason.contains("the estimated veil"), estimated, "{}: {reason}", scene.name);
         let expect = Expect { auto: [Some(false), None, None], ..Expect::default() };
+        check_scene(d.path(), &input, scene.name, &expect, &exact);
         check_scene(d.path(), &input, scene.name, &expect, &[]);
     }
 }

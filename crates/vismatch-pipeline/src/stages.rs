@@ -217,7 +217,10 @@ pub(crate) fn decide_veil(
             &run.display,
         ))
     };
-    if fovea.luminance.len() >= ESTIMATE_MIN_SAMPLES {
+    // The estimate pays off only against the O(n²) sum: the grouped sum (the default) is as
+    // fast as the estimate on large grids, within its own stated error, and is kept for the
+    // veil stage, so it decides directly.
+    if fovea.luminance.len() >= ESTIMATE_MIN_SAMPLES && run.veil_sum() == VeilSum::Direct {
         let est = vismatch_glare::veil_estimate(
             &fovea.direction,
             &colors,
