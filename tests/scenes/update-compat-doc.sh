@@ -14,11 +14,14 @@ mapfile -t pics < <("$here/render.sh")
 bin=$("$venv/bin/python" -c "import os, pyradiance; print(os.path.join(os.path.dirname(pyradiance.__file__), 'bin'))")
 export PATH="$bin:$PATH" VISMATCH_RADIANCE_BIN="$bin"
 export VISMATCH_BIN="$repo/target/release/vismatch"
+# pcond without -h simulates no human effect; vismatch's `auto` would (the paper mode by what it
+# would visibly change, the pcond mode by check2do): off, so the rows compare the mappings' rules.
+off="--veil off --acuity off --color off"
 table=$(python3 "$here/compare_mapping.py" \
-	--pair "::--contrast linear" \
-	--pair "::--contrast linear --compat pcond" \
-	--pair "-s::--contrast human" \
-	--pair "-s::--contrast human --compat pcond" \
+	--pair "::--contrast linear $off" \
+	--pair "::--contrast linear --compat pcond $off" \
+	--pair "-s::--contrast human $off" \
+	--pair "-s::--contrast human --compat pcond $off" \
 	"${pics[@]}")
 sampling=$(python3 "$here/compare_mapping.py" --b pcond-flipped --pair="::" --pair="-s::-s" "${pics[@]}")
 doc="$repo/docs/pcond-compat.md"
