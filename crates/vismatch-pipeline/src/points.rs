@@ -109,20 +109,20 @@ impl PcondPointSampler {
     }
 }
 
-/// One set of pcond's point samples from a fresh stream (pcond's first draw).
-pub fn pcond_point_samples(
-    lum: &[f32],
-    width: usize,
-    height: usize,
-    order: ScanOrder,
-    n: usize,
-) -> Vec<f64> {
-    PcondPointSampler::new().draw(lum, width, height, order, n)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One set of samples from a fresh stream (pcond's first draw).
+    fn pcond_point_samples(
+        lum: &[f32],
+        w: usize,
+        h: usize,
+        order: ScanOrder,
+        n: usize,
+    ) -> Vec<f64> {
+        PcondPointSampler::new().draw(lum, w, h, order, n)
+    }
 
     #[test]
     fn drand48_is_the_c_library_sequence() {
