@@ -34,7 +34,7 @@ fn knobs(c: &mut Criterion) {
         ("equirect-360x180", panorama()),
     ];
     for (name, (dirs, colors)) in &grids {
-        for opening in [0.0, 0.05, 0.1, 0.15, 0.2, 0.3] {
+        for opening in [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3] {
             if opening == 0.0 && name.starts_with("equirect") {
                 continue; // 4.2e9 pairs, seconds per iteration: timed by the glare crate's timing test
             }

@@ -69,9 +69,11 @@ fn knobs() -> Vec<Knob> {
                 Variant { label: "every pair", apply: |c| c.veil_opening = Some(0.0) },
                 Variant { label: "tree 0.05", apply: |c| c.veil_opening = Some(0.05) },
                 Variant { label: "tree 0.1", apply: |c| c.veil_opening = Some(0.1) },
-                Variant { label: "tree 0.15 (default)", apply: |c| c.veil_opening = Some(0.15) },
+                Variant { label: "tree 0.15", apply: |c| c.veil_opening = Some(0.15) },
                 Variant { label: "tree 0.2", apply: |c| c.veil_opening = Some(0.2) },
+                Variant { label: "tree 0.25 (default)", apply: |c| c.veil_opening = Some(0.25) },
                 Variant { label: "tree 0.3", apply: |c| c.veil_opening = Some(0.3) },
+                Variant { label: "tree 0.4", apply: |c| c.veil_opening = Some(0.4) },
             ],
             veil_map: Some(|l| {
                 let sum = match l.split_whitespace().nth(1).and_then(|v| v.parse().ok()) {

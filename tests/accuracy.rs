@@ -2,6 +2,7 @@
 //! and the fast default stays visually identical to the slow reference.
 
 use crate::util::*;
+use vismatch_pipeline::DEFAULT_VEIL_OPENING;
 
 /// 8-bit sRGB code values of a PNG.
 fn codes(path: &std::path::Path) -> Vec<u8> {
@@ -40,7 +41,7 @@ fn grouped_veil_sum_matches_every_pair_to_one_code_value() {
             .success();
         codes(&out)
     };
-    let (direct, grouped) = (run("0"), run("0.15"));
+    let (direct, grouped) = (run("0"), run(&DEFAULT_VEIL_OPENING.to_string()));
     assert_eq!(direct.len(), grouped.len(), "same size");
     let worst = direct.iter().zip(&grouped).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
     // The visibility contract of `auto` (issue 5) is at most 1 code value on 99.9% of the

@@ -70,4 +70,4 @@ pub use error::GlareError;
 pub use estimate::{veil_estimate, ESTIMATE_ERROR, NEAR_BLOCKS};
 pub use params::{VeilParams, VeilWeight, MIN_SEPARATION};
 pub use sum::{adapt, veil};
-pub use tree::{veil_with, VeilSum};
+pub use tree::{error_bound, veil_with, VeilSum};

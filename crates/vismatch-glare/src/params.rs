@@ -67,6 +67,42 @@ impl VeilWeight {
     }
 }
 
+impl VeilWeight {
+    /// The weight and its first two derivatives in cos θ, `[w, dw/dc, d²w/dc²]` at `c = cos θ`,
+    /// for the receiver-side Taylor expansion of the dual-tree sum. Valid for 0 < c < 1 −
+    /// 2·[`MIN_SEPARATION`]²-ish (the floor is ignored: the expansion is only used for far
+    /// groups); 0 at and beyond 90°.
+    #[must_use]
+    #[inline(always)]
+    pub(crate) fn taylor(self, c: f64) -> [f64; 3] {
+        // Also NaN: no weight.
+        if c.is_nan() || c <= 0.0 {
+            return [0.0; 3];
+        }
+        let h = ((1.0 - c) * 0.5).max(MIN_HALF_CHORD2);
+        // θ² = q(h) and its derivatives in h; dh/dc = −½.
+        let (q, qh, qhh) = match self {
+            Self::Exact => {
+                // P, P′, P″ by Horner, then q = 4hP, q′ = 4P + 4hP′, q″ = 8P′ + 4hP″.
+                let (mut p, mut p1, mut p2) = (0.0, 0.0, 0.0);
+                for &a in THETA2_FACTOR.iter().rev() {
+                    p2 = p2 * h + 2.0 * p1;
+                    p1 = p1 * h + p;
+                    p = p * h + a;
+                }
+                (4.0 * h * p, 4.0 * p + 4.0 * h * p1, 8.0 * p1 + 4.0 * h * p2)
+            }
+            Self::Paper => (4.0 * h, 4.0, 0.0),
+        };
+        let (qc, qcc) = (-0.5 * qh, 0.25 * qhh);
+        let inv = 1.0 / q;
+        let w = c * inv;
+        let w1 = inv - c * qc * inv * inv;
+        let w2 = (-2.0 * qc + 2.0 * c * qc * qc * inv - c * qcc) * inv * inv;
+        [w, w1, w2]
+    }
+}
+
 /// How a picture's light splits between direct (foveal) light and veil (eq 11, 12). The two
 /// fractions need not sum to one, but both the paper and `pcond` choose them so they do.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -124,6 +160,25 @@ mod tests {
             let w = VeilWeight::Exact.weight(theta.cos());
             let want = theta.cos() / (theta * theta);
             assert!(((w - want) / want).abs() < 7.5e-9, "θ = {theta}: {w} vs {want}");
+        }
+    }
+
+    #[test]
+    fn taylor_matches_the_weight_and_its_finite_differences() {
+        for weight in [VeilWeight::Exact, VeilWeight::Paper] {
+            for k in 1..=89 {
+                let c = f64::from(k).to_radians().cos();
+                let [w, w1, w2] = weight.taylor(c);
+                assert!((w - weight.weight(c)).abs() <= 1e-12 * w, "{weight:?} at {k}°");
+                let e = 1e-5 * (1.0 - c);
+                let f = |x: f64| weight.weight(x);
+                let d1 = (f(c + e) - f(c - e)) / (2.0 * e);
+                let d2 = (f(c + e) - 2.0 * w + f(c - e)) / (e * e);
+                assert!(((w1 - d1) / d1).abs() < 1e-6, "{weight:?} w′ at {k}°: {w1} vs {d1}");
+                assert!(((w2 - d2) / d2).abs() < 1e-3, "{weight:?} w″ at {k}°: {w2} vs {d2}");
+            }
+            assert_eq!(weight.taylor(0.0), [0.0; 3]);
+            assert_eq!(weight.taylor(-0.5), [0.0; 3]);
         }
     }
 

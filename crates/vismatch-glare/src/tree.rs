@@ -1,22 +1,30 @@
 //! The veil sum (eq 9) by hierarchical grouping of distant sources, O(n log n).
 //!
-//! The sources are sorted into a k-d tree over their unit directions. Seen from a receiver, a
+//! The sources are sorted into a k-d tree over their unit directions. Seen from a receiver r, a
 //! group whose angular radius α is small against its distance θ (α < `opening` · θ) and that
-//! is not wholly beyond 90° counts as one source: Σ_j w(cos θ_j) ≈ n · w(r · m̄), with m̄ the
-//! mean of the members' unit vectors (not normalised), so r · m̄ is the exact mean of their
-//! cos θ_j and the first-order error cancels; each colour channel uses its own
-//! colour-weighted mean direction the same way. Groups beyond 90° are skipped whole; near
-//! groups are opened down to leaves, which are summed directly.
+//! is not wholly beyond 90° counts as one term per sum (the count and each colour channel):
+//! with the sum's masses μ_j (1, or the channel's colour), their mean direction m (not
+//! normalised, so r · m is the exact weighted mean of cos θ_j) and second moments S about it,
 //!
-//! **Error bound.** The remainder is ½ w″ · Var(cos θ_j) per group. For w ∝ 1/θ² (both
-//! weights, up to the cos θ factor) and members within α of the centre, the relative error of
-//! one group's term is at most ≈ 4 (α/θ)² ≤ 4 · opening² (for the default 0.1: 4 %), and the
-//! veil, a ratio of two such sums of positive terms, is off by at most about twice that. This
-//! is the worst case (every group at the limit, its members at its rim along the gradient;
-//! a group straddling 90° is the exception, where w has a kink, but w is continuous and 0
-//! there, so such a far group's whole term is tiny against the near sources');
-//! the measured errors are far smaller (docs/accuracy-vs-time.md; the tests below check the
-//! bound on random scenes).
+//! Σ_j μ_j w(r · d_j) ≈ M · w(r · m) + ½ w″(r · m) · rᵀ S r,
+//!
+//! the Taylor series in r · (d_j − m) to second order; the first-order term vanishes about the
+//! mean. Groups beyond 90° are skipped whole; near groups are opened down to leaves, which are
+//! summed directly.
+//!
+//! **Error bound.** For w ∝ 1/(1 − cos θ) (eq 10; eq 9 behaves alike) the series in
+//! ε_j = r · (d_j − m)/(1 − r · m) is geometric, so the remainder of one group's term is at most
+//! x³/(1 − x) of it, x = max |ε_j| ≈ α · cot(θ/2) ≤ ≈ 2 · opening. The veil, a ratio of two
+//! such sums of positive terms, is off by at most about twice that: [`error_bound`], 7.7 % at
+//! opening 0.15, 21 % at 0.2, 50 % at 0.25. This is the worst case — every group at the limit,
+//! its mass at its rim along the gradient (a group straddling 90° is the exception, where w has
+//! a kink, but w is continuous and 0 there, so such a far group's whole term is tiny against
+//! the near sources'). Measured errors are two orders smaller (0.3 % at 0.25 on a 180° fisheye
+//! with point sources; docs/accuracy-vs-time.md; the tests below check the bound on random
+//! scenes). Without the second moments (one weight per group) the remainder is second order,
+//! x²/(1 − x): the second moments cost a few multiplications per group and allow about twice
+//! the opening, and so about a quarter of the groups and of the near pairs, for the same
+//! measured error.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -44,24 +52,38 @@ pub enum VeilSum {
 }
 
 impl VeilSum {
-    /// The accelerated sum at its default opening ratio, 0.1 (bound ≈ 8 % on the veil, measured
-    /// ≤ 0.1 % on the test scenes; see the module notes).
+    /// The accelerated sum at a cautious opening ratio, 0.1 (bound [`error_bound`] 2.1 % on the
+    /// veil, measured ≤ 0.03 % on the test scenes; see the module notes).
     pub const TREE: VeilSum = VeilSum::Tree { opening: 0.1 };
 }
 
-/// A node of the tree: sources `start..end` (in tree order) and their aggregate.
+/// The worst-case relative error of the veil from [`VeilSum::Tree`] at this opening ratio:
+/// 2 · x³/(1 − x) with x = 2 · opening (see the module notes); 1 (no bound) from opening ½ on.
+#[must_use]
+pub fn error_bound(opening: f64) -> f64 {
+    let x = 2.0 * opening;
+    if x.is_nan() || x >= 1.0 {
+        return 1.0;
+    }
+    (2.0 * x * x * x / (1.0 - x)).min(1.0)
+}
+
+/// A node of the tree: sources `start..end` (in tree order) and their aggregate: for the count
+/// (mass 1 each) and per colour channel (mass C_j), the total mass, the mass-weighted mean
+/// of the members' unit directions d_j and their second moments about it.
 struct Node {
     start: usize,
     end: usize,
     /// Children (indices into the node list), or `None` for a leaf.
     children: Option<(usize, usize)>,
-    /// Number of sources.
-    count: f64,
-    /// Mean of the members' unit directions (not normalised): r · mean = mean cos θ.
-    mean: DVec3,
-    /// Per channel: total colour and colour-weighted mean direction.
-    total: [f64; 3],
-    mean_c: [DVec3; 3],
+    /// Per sum (count, then the three channels): total mass Σ μ_j.
+    mass: [f64; 4],
+    /// Per sum: the mass-weighted mean direction m = Σ μ_j d_j / Σ μ_j (not normalised: r · m
+    /// is the exact weighted mean of cos θ_j).
+    mean: [DVec3; 4],
+    /// Per sum: second moments about that mean, Σ μ_j (d_j − m)(d_j − m)ᵀ, as xx, yy, zz, 2xy,
+    /// 2xz, 2yz (so rᵀ S r is a dot product with r's products).
+    spread: [[f64; 6]; 4],
     /// Accept as one source when r · centre < `cos_open` (θ > α / opening).
     cos_open: f64,
     /// Skip when r · centre ≤ −`sin_alpha` (every member at or beyond 90°).
@@ -90,15 +112,15 @@ impl Tree {
         let dirs: Vec<DVec3> = order.iter().map(|&k| all[k]).collect();
         let rgb: Vec<[f64; 3]> =
             order.iter().map(|&k| [src.rgb[0][k], src.rgb[1][k], src.rgb[2][k]]).collect();
-        for node in &mut nodes {
-            aggregate(node, &dirs, &rgb, opening);
-        }
+        // Each node's aggregate depends only on its members: in parallel, same result.
+        nodes.par_iter_mut().for_each(|node| aggregate(node, &dirs, &rgb, opening));
         Self { nodes, order, dirs, rgb }
     }
 
     /// Σ w, Σ w·R, Σ w·G, Σ w·B seen from `r`, leaving out the source at tree position `skip`.
     fn sums(&self, r: DVec3, skip: usize, weight: VeilWeight) -> [f64; 4] {
         let mut acc = [0.0f64; 4];
+        let products = [r.x * r.x, r.y * r.y, r.z * r.z, r.x * r.y, r.x * r.z, r.y * r.z];
         // Depth-first with a fixed stack (no allocation per receiver): each pop pushes at most
         // two children, so the stack never holds more than the tree's depth plus one.
         let mut stack = [0usize; MAX_DEPTH + 2];
@@ -110,16 +132,9 @@ impl Tree {
             if c <= -node.sin_alpha {
                 continue; // every member at or beyond 90°
             }
-            // A far group counts as one source, also when it straddles 90°: w is continuous
-            // and zero there, so such a group's term is tiny and its error smaller still.
             let contains = (node.start..node.end).contains(&skip);
             if !contains && c < node.cos_open {
-                acc[0] += node.count * weight.weight(r.dot(node.mean));
-                for ch in 0..3 {
-                    if node.total[ch] > 0.0 {
-                        acc[ch + 1] += node.total[ch] * weight.weight(r.dot(node.mean_c[ch]));
-                    }
-                }
+                node.add_far(r, &products, weight, &mut acc);
                 continue;
             }
             match node.children {
@@ -146,6 +161,27 @@ impl Tree {
     }
 }
 
+impl Node {
+    /// Adds this far group's four sums seen from `r` (`products`: r's xx, yy, zz, xy, xz, yz):
+    /// Σ_j μ_j w(r · d_j) ≈ M w(s) + ½ w″(s) rᵀ S r with s = r · m, the Taylor series in
+    /// r · (d_j − m) to second order (the first-order term vanishes about the mean). Each sum
+    /// is expanded about its own mean: a lamp among dim members pulls its channel's mean onto
+    /// itself, where its spread is small (about the count's mean the error would be 30× larger
+    /// on a scene with point sources, measured). A group that straddles 90°, where w has a
+    /// kink, is still counted this way: w is continuous and zero there, so its term is tiny;
+    /// each term is kept non-negative, as the exact one is.
+    #[inline(always)]
+    fn add_far(&self, r: DVec3, products: &[f64; 6], weight: VeilWeight, acc: &mut [f64; 4]) {
+        // Branch-free over the four sums (a sum of zero mass has zero spread and adds 0), so
+        // the compiler can keep them in vector lanes.
+        for (k, sum) in acc.iter_mut().enumerate() {
+            let [w, _, w2] = weight.taylor(r.dot(self.mean[k]));
+            let second: f64 = self.spread[k].iter().zip(products).map(|(a, b)| a * b).sum();
+            *sum += (self.mass[k] * w + 0.5 * w2 * second).max(0.0);
+        }
+    }
+}
+
 /// Recursively splits `order[start..end]` at the median of its widest axis; returns the node.
 fn split(
     nodes: &mut Vec<Node>,
@@ -159,10 +195,9 @@ fn split(
         start,
         end,
         children: None,
-        count: 0.0,
-        mean: DVec3::ZERO,
-        total: [0.0; 3],
-        mean_c: [DVec3::ZERO; 3],
+        mass: [0.0; 4],
+        mean: [DVec3::ZERO; 4],
+        spread: [[0.0; 6]; 4],
         cos_open: -1.0,
         sin_alpha: 1.0,
         centre: DVec3::Z,
@@ -198,20 +233,41 @@ fn split(
 /// Fills a node's aggregate from its members (in tree order).
 fn aggregate(node: &mut Node, dirs: &[DVec3], rgb: &[[f64; 3]], opening: f64) {
     let members = node.start..node.end;
-    let count = members.len() as f64;
-    let sum: DVec3 = dirs[members.clone()].iter().copied().sum();
-    node.count = count;
-    node.mean = sum / count;
-    for ch in 0..3 {
-        let total: f64 = rgb[members.clone()].iter().map(|c| c[ch]).sum();
-        let weighted: DVec3 =
-            dirs[members.clone()].iter().zip(&rgb[members.clone()]).map(|(d, c)| *d * c[ch]).sum();
-        node.total[ch] = total;
-        node.mean_c[ch] = if total > 0.0 { weighted / total } else { node.mean };
+    let (dirs, rgb) = (&dirs[members.clone()], &rgb[members]);
+    let masses = |c: &[f64; 3]| [1.0, c[0], c[1], c[2]];
+    // Two passes over the members: masses and first moments, then second moments about the
+    // means.
+    let (mut mass, mut moment) = ([0.0f64; 4], [DVec3::ZERO; 4]);
+    for (d, c) in dirs.iter().zip(rgb) {
+        for (k, mu) in masses(c).into_iter().enumerate() {
+            mass[k] += mu;
+            moment[k] += *d * mu;
+        }
     }
+    let sum = moment[0];
+    let mean =
+        [0, 1, 2, 3].map(|k| if mass[k] > 0.0 { moment[k] / mass[k] } else { sum / mass[0] });
+    let mut spread = [[0.0f64; 6]; 4];
+    for (d, c) in dirs.iter().zip(rgb) {
+        for (k, mu) in masses(c).into_iter().enumerate() {
+            let e = *d - mean[k];
+            let outer = [
+                e.x * e.x,
+                e.y * e.y,
+                e.z * e.z,
+                2.0 * e.x * e.y,
+                2.0 * e.x * e.z,
+                2.0 * e.y * e.z,
+            ];
+            for (a, b) in spread[k].iter_mut().zip(outer) {
+                *a += mu * b;
+            }
+        }
+    }
+    (node.mass, node.mean, node.spread) = (mass, mean, spread);
     node.centre = sum.try_normalize().unwrap_or(DVec3::Z);
     // Angular radius: the widest member from the centre (acos guarded to [−1, 1]).
-    let min_cos = dirs[members].iter().map(|d| d.dot(node.centre)).fold(1.0f64, f64::min);
+    let min_cos = dirs.iter().map(|d| d.dot(node.centre)).fold(1.0f64, f64::min);
     let alpha = min_cos.clamp(-1.0, 1.0).acos();
     node.sin_alpha = if alpha >= std::f64::consts::FRAC_PI_2 { 1.0 } else { alpha.sin() };
     let open_angle = alpha / opening;
@@ -294,7 +350,7 @@ mod tests {
         for seed in 1..4 {
             let (dirs, colors) = scene(seed);
             let exact = veil(&dirs, &colors, &VeilParams::PAPER).expect("direct");
-            for opening in [0.05, 0.1, 0.2] {
+            for opening in [0.05, 0.1, 0.2, 0.25, 0.3] {
                 let fast = veil_with(&dirs, &colors, &VeilParams::PAPER, VeilSum::Tree { opening })
                     .expect("tree");
                 let worst = exact
@@ -302,13 +358,16 @@ mod tests {
                     .zip(&fast)
                     .flat_map(|(a, b)| (0..3).map(move |c| ((b[c] - a[c]) / a[c]).abs()))
                     .fold(0.0f32, f32::max);
-                let bound = 8.0 * opening * opening;
+                let bound = error_bound(opening);
+                eprintln!("seed {seed} opening {opening}: worst {worst:.2e}, bound {bound:.2e}");
                 assert!(
                     f64::from(worst) <= bound,
                     "seed {seed} opening {opening}: {worst} > {bound}"
                 );
+                // Far below, and below what the first-order grouping (one weight per group,
+                // no second moments) guarantees, 4 · opening².
                 assert!(
-                    f64::from(worst) <= bound / 4.0,
+                    f64::from(worst) <= (bound / 4.0).min(4.0 * opening * opening / 4.0),
                     "seed {seed} opening {opening}: {worst} not far below the bound"
                 );
             }

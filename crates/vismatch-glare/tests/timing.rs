@@ -75,7 +75,7 @@ fn fisheye_and_panorama() {
             .map(|k| if k % 997 == 3 { [1e5f32; 3] } else { [1.0 + (k % 13) as f32; 3] })
             .collect();
         let exact = time(name, &dirs, &colors, VeilSum::Direct, None);
-        for opening in [0.05, 0.1, 0.15, 0.2, 0.3] {
+        for opening in [0.05, 0.1, 0.15, 0.2, 0.25, 0.3] {
             time(name, &dirs, &colors, VeilSum::Tree { opening }, Some(&exact));
         }
     }

@@ -129,10 +129,12 @@ pub struct Config {
     pub output_primaries: Option<vismatch_io::Primaries>,
 }
 
-/// The paper mode's veil opening ratio: the veil map within 1.1% of the direct sum on a
-/// 180° fisheye and a 360°×180° panorama (0.6% typical), at a tenth of its time there
-/// (docs/accuracy-vs-time.md).
-pub const DEFAULT_VEIL_OPENING: f64 = 0.15;
+/// The paper mode's veil opening ratio: the veil map within 0.3-0.8% of the direct sum on a
+/// 180° fisheye, a 360°×180° panorama and random lamp scenes, at a twentieth of its time or
+/// less there, and at most 1 code value from it on every scene of docs/accuracy-vs-time.md.
+/// Its worst-case bound is loose (`vismatch_glare::error_bound`, 50%); the measured errors are
+/// what the choice rests on.
+pub const DEFAULT_VEIL_OPENING: f64 = 0.25;
 
 impl Default for Config {
     fn default() -> Self {
