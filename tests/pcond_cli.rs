@@ -69,6 +69,28 @@ fn pcond_writes_standard_output_without_an_output_name() {
 }
 
 #[test]
+fn pcond_stops_quietly_when_its_reader_closes_the_pipe() {
+    use std::io::Read;
+    let d = tempfile::tempdir().unwrap();
+    // 1.4 MB of output: far more than a pipe holds, so the writer sees the reader go.
+    let input = write_hdr(d.path(), "big.hdr", &window_scene(640, 480, 20.0, 5000.0), Some(VIEW));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_vismatch"))
+        .arg("pcond")
+        .arg(&input)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut head = [0u8; 10];
+    child.stdout.take().expect("stdout").read_exact(&mut head).expect("the start of the header");
+    // stdout dropped here: the pipe closes, as `| head -c 10` does.
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(&head, b"#?RADIANCE", "a RADIANCE picture was being written");
+    assert!(out.status.success(), "exit status {:?}", out.status);
+    assert_eq!(String::from_utf8_lossy(&out.stderr), "", "nothing on stderr");
+}
+
+#[test]
 fn pcond_x_writes_the_mapping_within_the_display() {
     let d = tempfile::tempdir().unwrap();
     let input = scene(d.path());

@@ -24,15 +24,18 @@ fn cases(default: u32) -> u32 {
 
 /// A raw value (cd/m² / 179) spread log-uniformly over `decades` from 10^`lo`, with exact zeros
 /// one time in `1 + zeros` when `zeros` > 0.
-fn value(lo: f64, decades: f64, zeros: u32) -> impl Strategy<Value = f32> + Clone {
-    prop_oneof![
-        u32::from(zeros > 0) => Just(0.0f32),
-        zeros.max(1) => (0.0f64..1.0).prop_map(move |t| {
-            #[expect(clippy::cast_possible_truncation, reason = "10^±12 / 179 is well inside f32")]
-            let v = (10f64.powf(lo + decades * t) / 179.0) as f32;
-            v
-        }),
-    ]
+/// Without zeros the strategy has no zero branch at all: a weight-0 branch would still be what
+/// proptest shrinks toward, reporting pictures the strategy never generates.
+fn value(lo: f64, decades: f64, zeros: u32) -> BoxedStrategy<f32> {
+    let positive = (0.0f64..1.0).prop_map(move |t| {
+        #[expect(clippy::cast_possible_truncation, reason = "10^±12 / 179 is well inside f32")]
+        let v = (10f64.powf(lo + decades * t) / 179.0) as f32;
+        v
+    });
+    if zeros == 0 {
+        return positive.boxed();
+    }
+    prop_oneof![1 => Just(0.0f32), zeros => positive].boxed()
 }
 
 /// A grey or coloured picture of 1 to 24 pixels a side (see [`value`]).
@@ -134,7 +137,10 @@ proptest! {
     /// black starts at the absolute 10⁻⁴ cd/m² visibility floor, which does not scale. k is a
     /// power of two so that the f32 scaling is exact
     /// (otherwise a sample rounding across a bin edge changes P by one sample); every
-    /// luminance stays above the 10⁻⁴ cd/m² floor.
+    /// luminance stays above the 10⁻⁴ cd/m² floor. The mapping is evaluated exactly: the
+    /// table of `vismatch_pipeline::lut` holds its 7·10⁻⁴ relative error but its nodes need
+    /// not fall at the same place in a world scaled by k, which near black is more than the
+    /// 10⁻⁷ asked here (seen once in ~10⁴ cases: 4.2·10⁻⁷ against 0).
     #[test]
     fn linear_ceiling_picture_is_unchanged_by_scaling_the_world(
         p in picture(0.0, 4.0, 0), n in -6i32..=8, veil in any::<bool>()
@@ -145,6 +151,7 @@ proptest! {
             acuity: Effect::Off,
             color: Effect::Off,
             fov: Some((60.0, None)),
+            map_exact: true,
             ..Config::default()
         };
         let k = 2f32.powi(n);

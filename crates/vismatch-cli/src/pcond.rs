@@ -539,9 +539,15 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
             .map_err(|e| Failure::Output(format!("{}: {}", out.display(), chain(&e))))?,
         None => {
             let mut w = BufWriter::new(std::io::stdout().lock());
-            vismatch_io::write_radiance(&mut w, rendered.pixels.view(), &opts)
-                .and_then(|()| w.flush().map_err(Into::into))
-                .map_err(|e| Failure::Output(format!("<stdout>: {}", chain(&e))))?;
+            let written = vismatch_io::write_radiance(&mut w, rendered.pixels.view(), &opts)
+                .and_then(|()| w.flush().map_err(Into::into));
+            match written {
+                Ok(()) => {}
+                // The reader stopped early (`| head`): like a filter that SIGPIPE ends, stop
+                // quietly, and write nothing more (the -x map included).
+                Err(e) if broken_pipe(&e) => return Ok(()),
+                Err(e) => return Err(Failure::Output(format!("<stdout>: {}", chain(&e)))),
+            }
         }
     }
     if let Some(m) = &hi.map {
@@ -550,6 +556,14 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
         write_atomic(m, &text)?;
     }
     Ok(())
+}
+
+/// Whether `e` or any of its causes is a closed pipe.
+fn broken_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
+    std::iter::successors(Some(e), |e| e.source()).any(|e| {
+        e.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 #[cfg(test)]
