@@ -82,6 +82,11 @@ impl VeilWeight {
         let h = ((1.0 - c) * 0.5).max(MIN_HALF_CHORD2);
         // θ² = q(h) and its derivatives in h; dh/dc = −½.
         let (q, qh, qhh) = match self {
+            Self::Paper => {
+                // w = c/(2 − 2c): w′ = 2/(2 − 2c)², w″ = 8/(2 − 2c)³, with 2 − 2c = 4h.
+                let inv = 0.25 / h;
+                return [c * inv, 2.0 * inv * inv, 8.0 * inv * inv * inv];
+            }
             Self::Exact => {
                 // P, P′, P″ by Horner, then q = 4hP, q′ = 4P + 4hP′, q″ = 8P′ + 4hP″.
                 let (mut p, mut p1, mut p2) = (0.0, 0.0, 0.0);
@@ -92,7 +97,6 @@ impl VeilWeight {
                 }
                 (4.0 * h * p, 4.0 * p + 4.0 * h * p1, 8.0 * p1 + 4.0 * h * p2)
             }
-            Self::Paper => (4.0 * h, 4.0, 0.0),
         };
         let (qc, qcc) = (-0.5 * qh, 0.25 * qhh);
         let inv = 1.0 / q;

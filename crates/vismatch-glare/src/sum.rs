@@ -61,6 +61,18 @@ impl Sources {
         Ok(s)
     }
 
+    /// The same sources in the order `order` (indices into these), e.g. a tree's.
+    pub(crate) fn permuted(&self, order: &[usize]) -> Self {
+        let pick = |v: &[f64]| order.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+        Self {
+            index: order.iter().map(|&k| self.index[k]).collect(),
+            x: pick(&self.x),
+            y: pick(&self.y),
+            z: pick(&self.z),
+            rgb: [pick(&self.rgb[0]), pick(&self.rgb[1]), pick(&self.rgb[2])],
+        }
+    }
+
     /// Per-source values back at their samples' places among `len`; 0 for the samples that
     /// have no direction.
     pub(crate) fn scatter(&self, received: Vec<[f32; 3]>, len: usize) -> Vec<[f32; 3]> {

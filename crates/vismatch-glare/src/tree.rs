@@ -97,7 +97,9 @@ struct Tree {
     /// Source indices (into [`Sources`]) in tree order.
     order: Vec<usize>,
     dirs: Vec<DVec3>,
-    rgb: Vec<[f64; 3]>,
+    /// The sources again, in tree order and in structure-of-arrays form, for the leaves: summed
+    /// by the direct sum's vectorised loop.
+    sorted: Sources,
 }
 
 impl Tree {
@@ -114,7 +116,8 @@ impl Tree {
             order.iter().map(|&k| [src.rgb[0][k], src.rgb[1][k], src.rgb[2][k]]).collect();
         // Each node's aggregate depends only on its members: in parallel, same result.
         nodes.par_iter_mut().for_each(|node| aggregate(node, &dirs, &rgb, opening));
-        Self { nodes, order, dirs, rgb }
+        let sorted = src.permuted(&order);
+        Self { nodes, order, dirs, sorted }
     }
 
     /// Σ w, Σ w·R, Σ w·G, Σ w·B seen from `r`, leaving out the source at tree position `skip`.
@@ -144,14 +147,16 @@ impl Tree {
                     top += 2;
                 }
                 None => {
-                    for j in node.start..node.end {
-                        if j == skip {
-                            continue;
-                        }
-                        let w = weight.weight(r.dot(self.dirs[j]));
-                        acc[0] += w;
-                        for ch in 0..3 {
-                            acc[ch + 1] += w * self.rgb[j][ch];
+                    let r = r.to_array();
+                    let (below, above) = if contains {
+                        (node.start..skip, skip + 1..node.end)
+                    } else {
+                        (node.start..node.end, node.end..node.end)
+                    };
+                    for range in [below, above] {
+                        let s = self.sorted.sums(r, range, weight);
+                        for (a, b) in acc.iter_mut().zip(s) {
+                            *a += b;
                         }
                     }
                 }
