@@ -1,8 +1,11 @@
 //! Criterion benches of the accuracy knobs that trade time for error (issue 7), each swept
-//! over its variants with `BenchmarkId::from_parameter`: the veil sum (every pair against
-//! grouping at several opening ratios) on a 180° fisheye and a 360°×180° panorama grid, and
-//! the per-pixel mapping (exact against the table) on 4096 × 3072 luminances. The errors that
-//! go with these times are in docs/accuracy-vs-time.md. `cargo bench --bench knobs`.
+//! over its variants: the veil sum (every pair against grouping at several opening ratios) on
+//! a 180° fisheye and a 360°×180° panorama grid; the foveal grid spacing (1°, ½°, ¼°: the
+//! foveal averages and the veil on them, for a 60° view of 2048 × 1536); the histogram bins
+//! (50, 100, 1000) and the convergence tolerance (2.5% against 0.1%) of the adjustment; and the
+//! per-pixel mapping (exact against the table) on 4096 × 3072 luminances. The veil weights
+//! (eq 9 against eq 10) are in benches/human.rs, the acuity filters too. The errors that go
+//! with these times are in docs/accuracy-vs-time.md. `cargo bench --bench knobs`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
@@ -10,7 +13,8 @@ use vismatch::glare::{veil_with, VeilParams, VeilSum};
 use vismatch::histogram::{
     adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, HistogramSpec, LogHistogram,
 };
-use vismatch::pipeline::{fovea::sample_geometry, lut::PixelScale, Mapping, View, ViewOptions};
+use vismatch::pipeline::fovea::{foveal_size_at, sample_geometry, FoveaRule, FovealImage};
+use vismatch::pipeline::{lut::PixelScale, Mapping, View, ViewOptions};
 
 /// Directions of a `w`×`h` foveal grid over `view`, and a textured field with bright patches.
 fn grid(view: &str, w: usize, h: usize) -> (Vec<Option<glam::DVec3>>, Vec<[f32; 3]>) {
@@ -46,13 +50,58 @@ fn knobs(c: &mut Criterion) {
     }
     g.finish();
 
+    // The foveal grid: averaging a 2048×1536 picture into 1°, ½° or ¼° samples, and the veil
+    // on them at the default grouping.
+    let (w, h) = (2048, 1536);
+    let o = ViewOptions::parse("-vtv -vh 60 -vv 46.8").expect("view");
+    let view = View::resolve(&o, None, None, w, h, 1.0).expect("valid").expect("given");
+    let picture = ndarray::Array3::from_shape_fn((h, w, 3), |(y, x, c)| {
+        let lamp = (x / 64 + y / 64) % 37 == 0;
+        let l = if lamp { 300.0 } else { 0.05 + (x as f32 / w as f32) * (1.0 + (y % 7) as f32) };
+        l * [1.0, 0.9, 0.8][c]
+    });
+    let coef = [0.2651 * 179.0, 0.6701 * 179.0, 0.0648 * 179.0];
+    let opening = vismatch::pipeline::DEFAULT_VEIL_OPENING;
+    let mut g = c.benchmark_group("foveal-grid");
+    g.sample_size(10);
+    for deg in [1.0, 0.5, 0.25] {
+        let size = foveal_size_at(&view, w, h, FoveaRule::Paper, deg);
+        g.bench_with_input(BenchmarkId::new("fovea+veil", deg), &size, |b, &size| {
+            b.iter(|| {
+                let f = FovealImage::new(black_box(picture.view()), &view, size, coef);
+                veil_with(&f.direction, &f.colors(), &VeilParams::PAPER, VeilSum::Tree { opening })
+                    .expect("veil")
+            })
+        });
+    }
+    g.finish();
+
+    // The histogram adjustment: bins and tolerance, on 2000 samples over six decades.
+    let samples: Vec<f64> = (0..2000).map(|k| 1e-2 * 1e6f64.powf(f64::from(k) / 2000.0)).collect();
+    let display = DisplayRange::new(100.0, 100.0).expect("display");
+    let tvi = vismatch::tvi::threshold;
+    let mut g = c.benchmark_group("histogram");
+    for bins in [50, 100, 1000] {
+        let spec = HistogramSpec { bins, ..HistogramSpec::paper() };
+        g.bench_with_input(BenchmarkId::new("bins", bins), &spec, |b, spec| {
+            b.iter(|| {
+                let hist = LogHistogram::from_samples(black_box(&samples), spec).expect("hist");
+                adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&tvi))).expect("adj")
+            })
+        });
+    }
+    let hist = LogHistogram::from_samples(&samples, &HistogramSpec::paper()).expect("hist");
+    for tolerance in [0.025, 0.001] {
+        let options = AdjustOptions { tolerance, ..AdjustOptions::paper(Ceiling::Human(&tvi)) };
+        g.bench_with_input(BenchmarkId::new("tolerance", tolerance), &options, |b, o| {
+            b.iter(|| adjust(black_box(&hist), &display, o).expect("adjust"))
+        });
+    }
+    g.finish();
+
     // The per-pixel multiplier: exact against the table, over a spread of luminances.
     let lum: Vec<f32> =
         (0..4096 * 3072).map(|k| 1e-2 * 1e6f32.powf((k % 10007) as f32 / 10007.0)).collect();
-    let samples: Vec<f64> = (0..2000).map(|k| 1e-2 * 1e6f64.powf(f64::from(k) / 2000.0)).collect();
-    let hist = LogHistogram::from_samples(&samples, &HistogramSpec::paper()).expect("hist");
-    let display = DisplayRange::new(100.0, 100.0).expect("display");
-    let tvi = vismatch::tvi::threshold;
     let curve = match adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&tvi)))
         .expect("adjust")
     {
