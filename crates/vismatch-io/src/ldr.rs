@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use crate::error::{invalid_argument, unsupported, IoError};
 use crate::limits::zeroed;
+use crate::PngCompression;
 
 /// The sRGB transfer function (IEC 61966-2-1), from linear light to the encoded value.
 ///
@@ -57,33 +58,83 @@ fn quantise(x: f32, max: u16) -> u16 {
     (encode(f64::from(x)) * f64::from(max) + 0.5).floor() as u16
 }
 
-/// `THRESHOLDS_8[k − 1]` is the smallest f32 whose 8-bit code is at least k, so the code of
-/// `x` is the number of thresholds ≤ x: a search in a 1 KB table instead of a `powf`, giving
-/// exactly [`quantise`]'s result (each threshold is checked against it).
+/// `thresholds_8()[k − 1]` is the smallest f32 whose 8-bit code is at least k, so the code of
+/// `x` is the number of thresholds ≤ x, giving exactly [`quantise`]'s result without a `powf`
+/// (each threshold is checked against it).
+#[cfg(test)]
 fn thresholds_8() -> &'static [f32] {
-    static TABLE: OnceLock<Vec<f32>> = OnceLock::new();
+    &lut_8().thresholds[..255]
+}
+
+/// The 8-bit encoder's tables: the thresholds, and a bucket index over the f32 bit pattern so
+/// a code costs one table load and one compare instead of a binary search (which made the code
+/// conversion most of a PNG write: ~0.9 s single-threaded for a 4096×3072 picture, against
+/// ~0.05 s with the buckets).
+struct Lut8 {
+    /// The 255 thresholds, then +∞ so that `thresholds[255]` ends every refinement.
+    thresholds: [f32; 256],
+    /// Bit pattern of the first bucket: the bucket holding the code-1 threshold.
+    base: u32,
+    /// The code at the start of each bucket of `1 << BUCKET_SHIFT` consecutive f32 bit
+    /// patterns, from `base` to 1.0.
+    buckets: Vec<u8>,
+}
+
+/// Each bucket spans 2¹⁶ f32 bit patterns (7 mantissa bits, a relative width of 1/128), narrower
+/// than the spacing of the sRGB thresholds everywhere in [0, 1] (a test checks that a bucket
+/// holds at most one threshold), so the refinement after the load is a single compare.
+const BUCKET_SHIFT: u32 = 16;
+
+fn lut_8() -> &'static Lut8 {
+    static TABLE: OnceLock<Lut8> = OnceLock::new();
     TABLE.get_or_init(|| {
-        (1..=255u16)
-            .map(|k| {
-                let reaches = |t: f32| quantise(t, 255) >= k;
-                let mut t = to_f32(decode((f64::from(k) - 0.5) / 255.0));
-                while t > 0.0 && reaches(f32::from_bits(t.to_bits() - 1)) {
-                    t = f32::from_bits(t.to_bits() - 1);
-                }
-                while !reaches(t) {
-                    t = f32::from_bits(t.to_bits() + 1);
-                }
-                t
+        let mut thresholds = [f32::INFINITY; 256];
+        for (k, t) in (1..=255u16).zip(thresholds.iter_mut()) {
+            let reaches = |t: f32| quantise(t, 255) >= k;
+            let mut v = to_f32(decode((f64::from(k) - 0.5) / 255.0));
+            while v > 0.0 && reaches(f32::from_bits(v.to_bits() - 1)) {
+                v = f32::from_bits(v.to_bits() - 1);
+            }
+            while !reaches(v) {
+                v = f32::from_bits(v.to_bits() + 1);
+            }
+            *t = v;
+        }
+        let base = thresholds[0].to_bits() >> BUCKET_SHIFT << BUCKET_SHIFT;
+        let end = 1.0f32.to_bits();
+        let buckets = (base..end)
+            .step_by(1 << BUCKET_SHIFT)
+            .map(|b| {
+                let start = f32::from_bits(b);
+                u8::try_from(thresholds.partition_point(|&t| t <= start)).unwrap_or(u8::MAX)
             })
-            .collect()
+            .collect();
+        Lut8 { thresholds, base, buckets }
     })
 }
 
 /// The 8-bit sRGB code of linear `x` (NaN and negatives → 0, ≥ 1 → 255).
+#[cfg(test)]
+fn code_8(x: f32) -> u8 {
+    code_8_with(lut_8(), x)
+}
+
 #[inline]
-pub(crate) fn code_8(x: f32) -> u8 {
-    let n = thresholds_8().partition_point(|&t| t <= x);
-    u8::try_from(n).unwrap_or(u8::MAX)
+fn code_8_with(lut: &Lut8, x: f32) -> u8 {
+    // Below the first threshold, negative or NaN.
+    if x.is_nan() || x < lut.thresholds[0] {
+        return 0;
+    }
+    if x >= 1.0 {
+        return u8::MAX;
+    }
+    // x ∈ [thresholds[0], 1): positive, so its bit pattern orders like its value.
+    let i = usize::try_from((x.to_bits() - lut.base) >> BUCKET_SHIFT).unwrap_or(0);
+    let mut c = lut.buckets.get(i).copied().unwrap_or(u8::MAX);
+    while x >= lut.thresholds[usize::from(c)] {
+        c += 1;
+    }
+    c
 }
 
 /// The 16-bit sRGB code of linear `x` (NaN and negatives → 0, ≥ 1 → 65535).
@@ -92,7 +143,14 @@ pub(crate) fn code_16(x: f32) -> u16 {
     quantise(x, u16::MAX)
 }
 
-/// Encodes the whole picture (row-major RGB, linear sRGB primaries) in parallel.
+/// The 8-bit codes of the whole picture, in parallel.
+fn codes_8(flat: &[f32]) -> Result<Vec<u8>, IoError> {
+    let lut = lut_8();
+    codes(flat, |x| code_8_with(lut, x))
+}
+
+/// Encodes the whole picture (row-major RGB, linear sRGB primaries) in parallel, in fixed
+/// chunks, so the result does not depend on the number of threads.
 fn codes<T: Copy + Default + Send + Sync>(
     flat: &[f32],
     f: impl Fn(f32) -> T + Sync,
@@ -121,6 +179,7 @@ pub(crate) fn write_png<W: Write>(
     width: usize,
     height: usize,
     depth: u8,
+    compression: PngCompression,
 ) -> Result<(), IoError> {
     let (pw, ph) = dims(width, height, u32::MAX >> 1, "PNG")?;
     let mut enc = png::Encoder::new(w, pw, ph);
@@ -133,11 +192,15 @@ pub(crate) fn write_png<W: Write>(
         (0.30, 0.60),
         (0.15, 0.06),
     ));
-    enc.set_compression(png::Compression::Fast);
+    enc.set_compression(match compression {
+        PngCompression::Fast => png::Compression::Fast,
+        PngCompression::Balanced => png::Compression::Balanced,
+        PngCompression::Best => png::Compression::High,
+    });
     let bytes: Vec<u8> = if depth == 16 {
         codes(flat, code_16)?.iter().flat_map(|v| v.to_be_bytes()).collect()
     } else {
-        codes(flat, code_8)?
+        codes_8(flat)?
     };
     enc.set_depth(if depth == 16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
     let mut writer = enc.write_header().map_err(from_png)?;
@@ -154,7 +217,7 @@ pub(crate) fn write_jpeg<W: Write>(
     quality: u8,
 ) -> Result<(), IoError> {
     let (jw, jh) = dims(width, height, 65_535, "JPEG")?;
-    let bytes = codes(flat, code_8)?;
+    let bytes = codes_8(flat)?;
     image::codecs::jpeg::JpegEncoder::new_with_quality(w, quality)
         .write_image(&bytes, jw, jh, image::ExtendedColorType::Rgb8)
         .map_err(from_image)
@@ -171,7 +234,7 @@ pub(crate) fn write_tiff<W: Write + Seek>(
     let (tw, th) = dims(width, height, u32::MAX, "TIFF")?;
     let enc = image::codecs::tiff::TiffEncoder::new(w);
     if depth == 8 {
-        let buf = image::RgbImage::from_raw(tw, th, codes(flat, code_8)?);
+        let buf = image::RgbImage::from_raw(tw, th, codes_8(flat)?);
         buf.ok_or_else(|| invalid_argument("pixel buffer size"))?
             .write_with_encoder(enc)
             .map_err(from_image)
@@ -244,6 +307,33 @@ mod tests {
             let x = f64::from(i) / 200_000.0;
             let x = to_f32(x * x);
             assert_eq!(u16::from(code_8(x)), quantise(x, 255), "at {x}");
+        }
+        // Every bucket edge and its neighbours, and a strided sweep over every bit pattern
+        // from 0 to a little past 1.
+        let lut = lut_8();
+        for b in (0..=lut.buckets.len())
+            .map(|i| lut.base + (u32::try_from(i).unwrap_or(0) << BUCKET_SHIFT))
+        {
+            for x in [b - 1, b, b + 1].map(f32::from_bits) {
+                assert_eq!(u16::from(code_8(x)), quantise(x, 255), "at bucket edge {x}");
+            }
+        }
+        for bits in (0..=1.01f32.to_bits()).step_by(4099) {
+            let x = f32::from_bits(bits);
+            assert_eq!(u16::from(code_8(x)), quantise(x, 255), "at {x}");
+        }
+    }
+
+    #[test]
+    fn a_bucket_holds_at_most_one_threshold() {
+        // The lookup is then one load and one compare (the refinement loop runs at most once).
+        let lut = lut_8();
+        for (i, &start) in lut.buckets.iter().enumerate() {
+            let end = f32::from_bits(
+                lut.base + (u32::try_from(i + 1).unwrap_or(u32::MAX) << BUCKET_SHIFT) - 1,
+            );
+            let codes_in_bucket = u16::from(code_8(end.min(1.0))) - u16::from(start);
+            assert!(codes_in_bucket <= 1, "bucket {i} spans {codes_in_bucket} thresholds");
         }
     }
 }

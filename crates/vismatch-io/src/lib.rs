@@ -61,7 +61,7 @@ pub use openexr::read_exr;
 pub use pfm::{read_pfm, write_pfm};
 pub use primaries::Primaries;
 pub use radiance::{read_radiance, write_radiance};
-pub use write::{write_picture, OutputFormat, WriteOptions};
+pub use write::{write_picture, OutputFormat, PngCompression, WriteOptions};
 
 /// The file format a picture was read from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

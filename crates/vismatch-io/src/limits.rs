@@ -79,17 +79,6 @@ pub(crate) fn reserve<T>(v: &mut Vec<T>, additional: usize, total: usize) -> Res
     Ok(())
 }
 
-/// Appends `additional` zeros to `v`, growing it as [`reserve`] does.
-pub(crate) fn grow<T: Clone + Default>(
-    v: &mut Vec<T>,
-    additional: usize,
-    total: usize,
-) -> Result<(), IoError> {
-    reserve(v, additional, total)?;
-    v.resize(v.len() + additional, T::default());
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

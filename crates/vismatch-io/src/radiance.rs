@@ -10,8 +10,9 @@ use std::io::{BufRead, Read, Write};
 use ndarray::{Array3, ArrayView3};
 use rayon::prelude::*;
 
+use crate::error::LimitKind;
 use crate::error::{invalid, invalid_argument, read_error, unsupported, IoError};
-use crate::limits::{grow, zeroed, Limits};
+use crate::limits::{reserve, zeroed, Limits};
 use crate::rgbe::{self, ScanError};
 use crate::{
     ColorEncoding, HdrPicture, PictureFormat, PictureInfo, Primaries, ScanOrder, WriteOptions,
@@ -35,6 +36,10 @@ const XYZE_FORMAT: &str = "32-bit_rle_xyze";
 /// resolution-line orientations; the result is always top row first, left column first.
 /// Values are returned as stored (EXPOSURE= is reported in [`PictureInfo::exposure`], not
 /// divided out). Reads exactly the picture, so the stream can be a pipe.
+///
+/// The scanlines are found by one sequential pass that skips over their data without
+/// decoding it (new-RLE scanlines have no length field), then decoded and converted to
+/// `f32` in parallel. The result does not depend on the number of threads.
 pub fn read_radiance<R: BufRead>(mut reader: R, limits: &Limits) -> Result<HdrPicture, IoError> {
     let mut info = read_header(&mut reader)?;
     let res = read_resolution(&mut reader)?;
@@ -42,40 +47,135 @@ pub fn read_radiance<R: BufRead>(mut reader: R, limits: &Limits) -> Result<HdrPi
     let (width, height) = (res.width, res.height);
     let npix = limits.check(width as u64, height as u64, READ_BYTES_PER_PIXEL)?;
     let (scans, scan_len) = if res.y_major { (height, width) } else { (width, height) };
-
-    // The stored bytes grow scanline by scanline with the data actually present, so a short
-    // file declaring a large picture costs only what it contains (at most one scanline more);
-    // the f32 output is allocated once the data is complete. The RLE scratch plane is only
-    // used for RLE lengths.
-    let mut stored = Vec::new();
-    let mut planar = zeroed::<u8>(scan_len.min(rgbe::MAX_RLE_LENGTH) * 4)?;
-    let mut prev = None;
-    for k in 0..scans {
-        let start = stored.len();
-        grow(&mut stored, scan_len * 4, npix * 4)?;
-        let line = &mut stored[start..];
-        rgbe::read_scanline(&mut reader, line, prev, &mut planar).map_err(|e| match e {
+    let mapped = |k: usize| {
+        move |e| match e {
             ScanError::Truncated => invalid(format!("truncated in scanline {k} of {scans}")),
             ScanError::Corrupt(why) => invalid(format!("scanline {k} of {scans}: {why}")),
             ScanError::Io(e) => IoError::Io(e),
-        })?;
-        prev = line.rchunks_exact(4).next().map(|p| [p[0], p[1], p[2], p[3]]);
-    }
-
-    // Decode in parallel straight into the output (rayon's indexed collect writes each
-    // element once, with no zero-filling pass), reorienting on the way unless the file is
-    // already top-to-bottom, left-to-right.
-    let at =
-        |s: usize| rgbe::decode_pixel([stored[s], stored[s + 1], stored[s + 2], stored[s + 3]]);
-    let decoded: Vec<[f32; 3]> = if res.is_standard() {
-        (0..npix).into_par_iter().map(|i| at(4 * i)).collect()
-    } else {
-        (0..npix).into_par_iter().map(|i| at(4 * res.stored_index(i / width, i % width))).collect()
+        }
     };
-    let data = decoded.into_flattened();
+    let encoded = Encoded::take(&mut reader, &res, limits, mapped)?;
+
+    // Allocated only now that the data is known to be complete. `vec!` of zeros takes fresh
+    // zeroed pages from the allocator, which the parallel writes below fault in on their own
+    // threads, instead of a sequential fill pass over the whole picture.
+    let mut data = vec![0.0f32; npix * 3];
+    let scratch = || (vec![0u8; scan_len * 4], vec![0u8; scan_len.min(rgbe::MAX_RLE_LENGTH) * 4]);
+    if res.is_standard() {
+        // Scanlines are the output rows: decode and convert each straight into its row.
+        data.par_chunks_mut(width * 3).enumerate().try_for_each_init(
+            scratch,
+            |(line, planar), (k, row)| {
+                encoded.decode(k, line, planar).map_err(mapped(k))?;
+                for (out, p) in row.chunks_exact_mut(3).zip(line.chunks_exact(4)) {
+                    out.copy_from_slice(&rgbe::decode_pixel([p[0], p[1], p[2], p[3]]));
+                }
+                Ok::<_, IoError>(())
+            },
+        )?;
+    } else {
+        // Decode in file order, then reorient while converting.
+        let mut stored = zeroed::<u8>(npix * 4)?;
+        stored.par_chunks_mut(scan_len * 4).enumerate().try_for_each_init(
+            || vec![0u8; scan_len.min(rgbe::MAX_RLE_LENGTH) * 4],
+            |planar, (k, line)| encoded.decode(k, line, planar).map_err(mapped(k)),
+        )?;
+        data.par_chunks_mut(width * 3).enumerate().for_each(|(row, out)| {
+            for (col, o) in out.chunks_exact_mut(3).enumerate() {
+                let s = 4 * res.stored_index(row, col);
+                o.copy_from_slice(&rgbe::decode_pixel([
+                    stored[s],
+                    stored[s + 1],
+                    stored[s + 2],
+                    stored[s + 3],
+                ]));
+            }
+        });
+    }
     let pixels = Array3::from_shape_vec((height, width, 3), data)
         .map_err(|e| invalid(format!("internal shape error: {e}")))?;
     Ok(HdrPicture { pixels, info })
+}
+
+/// A picture's encoded scanlines, held in memory with where each starts.
+struct Encoded {
+    /// The scanline data as in the file.
+    bytes: Vec<u8>,
+    /// Byte offset of each scanline in `bytes`, and one past the last.
+    starts: Vec<usize>,
+    /// The pixel before each scanline (the last of the previous one), for old-RLE repeats.
+    prev: Vec<Option<[u8; 4]>>,
+}
+
+impl Encoded {
+    /// Takes the `scans` scanlines from `reader`, consuming exactly their bytes, and checks
+    /// them with [`rgbe::skip_scanline`]; `error(k)` turns a problem in scanline `k` into the
+    /// reader's error. Memory grows with the data actually present, so a short file declaring
+    /// a large picture costs only what it contains; it is bounded by what `limits` leave after
+    /// the decoded picture.
+    fn take<R: BufRead, F: FnOnce(ScanError) -> IoError>(
+        reader: &mut R,
+        res: &Resolution,
+        limits: &Limits,
+        error: impl Fn(usize) -> F,
+    ) -> Result<Self, IoError> {
+        let (scans, scan_len) =
+            if res.y_major { (res.height, res.width) } else { (res.width, res.height) };
+        let npix = (res.width as u64).saturating_mul(res.height as u64);
+        let mut enc = Self { bytes: Vec::new(), starts: vec![0], prev: Vec::new() };
+        let picture_bytes = npix.saturating_mul(READ_BYTES_PER_PIXEL);
+        let budget = limits.max_alloc_bytes.saturating_sub(picture_bytes);
+        let budget = usize::try_from(budget).unwrap_or(usize::MAX);
+        let mut prev = None;
+        while enc.prev.len() < scans {
+            let chunk = match reader.fill_buf() {
+                Ok(c) => c,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(error(enc.prev.len())(ScanError::Io(e))),
+            };
+            if chunk.is_empty() {
+                return Err(error(enc.prev.len())(ScanError::Truncated));
+            }
+            let before = enc.bytes.len();
+            if before + chunk.len() > budget {
+                return Err(IoError::Limits {
+                    width: res.width as u64,
+                    height: res.height as u64,
+                    kind: LimitKind::AllocBytes,
+                    requested: picture_bytes.saturating_add((before + chunk.len()) as u64),
+                    limit: limits.max_alloc_bytes,
+                });
+            }
+            reserve(&mut enc.bytes, chunk.len(), budget)?;
+            enc.bytes.extend_from_slice(chunk);
+            // Every complete scanline in the data so far; an incomplete one is retried with
+            // the next chunk appended.
+            while enc.prev.len() < scans {
+                let start = enc.starts[enc.starts.len() - 1];
+                match rgbe::skip_scanline(&enc.bytes[start..], scan_len, prev) {
+                    Ok((n, last)) => {
+                        enc.prev.push(prev);
+                        enc.starts.push(start + n);
+                        prev = Some(last);
+                    }
+                    Err(ScanError::Truncated) => break,
+                    Err(e) => return Err(error(enc.prev.len())(e)),
+                }
+            }
+            // All the bytes appended belong to the picture, except those after its last
+            // scanline: leave those in the reader.
+            let used = if enc.prev.len() == scans { enc.starts[scans] } else { enc.bytes.len() };
+            reader.consume(used - before);
+            enc.bytes.truncate(used);
+        }
+        Ok(enc)
+    }
+
+    /// Decodes scanline `k` into `dst` (4 bytes a pixel, file order); `planar` is scratch.
+    fn decode(&self, k: usize, dst: &mut [u8], planar: &mut [u8]) -> Result<(), ScanError> {
+        let data = self.bytes.get(self.starts[k]..self.starts[k + 1]).unwrap_or_default();
+        rgbe::read_scanline(&mut &data[..], dst, self.prev[k], planar)
+    }
 }
 
 /// Where a RADIANCE picture's scanlines run, from its resolution line (`resolu.h`).

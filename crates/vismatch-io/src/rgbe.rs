@@ -193,6 +193,91 @@ fn read_old<R: BufRead>(
     Ok(())
 }
 
+/// Finds where one scanline of `len` pixels ends in `data` without decoding it: the number of
+/// bytes it takes and its last pixel (which an old-RLE repeat at the start of the next scanline
+/// refers to). `prev` is the pixel before the scanline, as for [`read_scanline`].
+///
+/// This is the sequential part of reading a picture: new-RLE scanlines have no length field, so
+/// their boundaries are found by walking the run and literal codes, skipping over the data;
+/// the scanlines are then decoded in parallel. It checks exactly what [`read_scanline`] checks,
+/// in the same order, so a bad file gives the same error (a test compares the two on random
+/// bytes); `Truncated` means `data` ends inside the scanline.
+pub(crate) fn skip_scanline(
+    data: &[u8],
+    len: usize,
+    prev: Option<[u8; 4]>,
+) -> Result<(usize, [u8; 4]), ScanError> {
+    if !NEW_RLE_LENGTHS.contains(&len) {
+        return skip_old(data, 0, len, prev);
+    }
+    let head = data.get(..4).ok_or(ScanError::Truncated)?;
+    if head[0] != 2 || head[1] != 2 || head[2] & 0x80 != 0 {
+        return skip_old(data, 0, len, prev);
+    }
+    if (usize::from(head[2]) << 8 | usize::from(head[3])) != len {
+        return Err(ScanError::Corrupt(
+            "scanline length in RLE marker does not match the picture width",
+        ));
+    }
+    let mut pos = 4;
+    let mut last = [0u8; 4];
+    for value in &mut last {
+        let mut j = 0;
+        while j < len {
+            let code = usize::from(*data.get(pos).ok_or(ScanError::Truncated)?);
+            let (n, run) = if code > 128 { (code - 128, true) } else { (code, false) };
+            if j + n > len {
+                return Err(ScanError::Corrupt("run-length code overruns the scanline"));
+            }
+            // A run is its code and one value; a literal its code and `n` values.
+            let end = pos + 1 + if run { 1 } else { n };
+            let stretch = data.get(pos + 1..end).ok_or(ScanError::Truncated)?;
+            if let Some(&v) = stretch.last() {
+                *value = v;
+            }
+            pos = end;
+            j += n;
+        }
+    }
+    Ok((pos, last))
+}
+
+/// [`skip_scanline`] for flat pixels with old-style repeat records, starting at `pos`.
+fn skip_old(
+    data: &[u8],
+    mut pos: usize,
+    len: usize,
+    prev: Option<[u8; 4]>,
+) -> Result<(usize, [u8; 4]), ScanError> {
+    let (mut j, mut shift, mut last) = (0usize, 0u32, prev);
+    while j < len {
+        let p = data.get(pos..pos + 4).ok_or(ScanError::Truncated)?;
+        let px = [p[0], p[1], p[2], p[3]];
+        pos += 4;
+        if px[..3] == [1, 1, 1] {
+            let count = match (px[3], shift) {
+                (0, _) => 0,
+                (n, s) if s < 56 => u64::from(n) << s,
+                _ => u64::MAX,
+            };
+            if last.is_none() {
+                return Err(ScanError::Corrupt("old-style repeat before the first pixel"));
+            }
+            let Some(count) = usize::try_from(count).ok().filter(|&c| c <= len - j) else {
+                return Err(ScanError::Corrupt("old-style repeat overruns the scanline"));
+            };
+            j += count;
+            shift = shift.saturating_add(8);
+        } else {
+            j += 1;
+            last = Some(px);
+            shift = 0;
+        }
+    }
+    // `len` ≥ 1 pixels were stored, so there is a last one (a repeat needs one before it).
+    Ok((pos, last.unwrap_or_default()))
+}
+
 /// Appends one scanline as RADIANCE writes it: new RLE for lengths 8..=0x7fff, flat otherwise.
 pub(crate) fn write_scanline(px: &[[u8; 4]], out: &mut Vec<u8>) {
     let len = px.len();
@@ -355,6 +440,86 @@ mod tests {
                 Err(ScanError::Corrupt(_))
             ),
             "repeat with nothing before"
+        );
+    }
+
+    /// What `read_scanline` makes of `data`: bytes consumed and the last pixel, or the error.
+    fn by_reading(
+        data: &[u8],
+        len: usize,
+        prev: Option<[u8; 4]>,
+    ) -> Result<(usize, [u8; 4]), String> {
+        let mut rest = data;
+        let mut dst = vec![0u8; len * 4];
+        let mut planar = dst.clone();
+        match read_scanline(&mut rest, &mut dst, prev, &mut planar) {
+            Ok(()) => {
+                let last = [dst[4 * len - 4], dst[4 * len - 3], dst[4 * len - 2], dst[4 * len - 1]];
+                Ok((data.len() - rest.len(), last))
+            }
+            Err(e) => Err(format!("{e:?}")),
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4000))]
+        /// The skip pass agrees with the decoder on every input: the same length and last
+        /// pixel for a good scanline, the same error for a bad one.
+        #[test]
+        fn skipping_agrees_with_reading(
+            len in 1usize..40,
+            marker in proptest::bool::ANY,
+            body in proptest::collection::vec(
+                proptest::prop_oneof![proptest::num::u8::ANY, 0u8..4, 126u8..=136],
+                0..400,
+            ),
+            prev in proptest::option::of(proptest::array::uniform4(proptest::num::u8::ANY)),
+        ) {
+            let mut data = if marker { vec![2, 2, 0, low_byte(len)] } else { Vec::new() };
+            data.extend(body);
+            let skipped = skip_scanline(&data, len, prev).map_err(|e| format!("{e:?}"));
+            proptest::prop_assert_eq!(skipped, by_reading(&data, len, prev), "len {}", len);
+        }
+    }
+
+    use proptest::strategy::Strategy as _;
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// The same on real encoded scanlines (runs and literals), damaged by a changed byte and
+        /// a cut.
+        #[test]
+        fn skipping_agrees_with_reading_damaged_lines(
+            // Even values only: a flat pixel 1, 1, 1, n would read as an old-style repeat.
+            px in proptest::collection::vec(proptest::array::uniform4((0u8..3).prop_map(|v| 2 * v)), 1..300),
+            at in proptest::num::usize::ANY,
+            to in proptest::num::u8::ANY,
+            cut in proptest::num::usize::ANY,
+        ) {
+            let mut data = Vec::new();
+            write_scanline(&px, &mut data);
+            let intact = by_reading(&data, px.len(), None);
+            proptest::prop_assert!(intact.is_ok(), "intact line decodes: {:?}", intact);
+            proptest::prop_assert_eq!(skip_scanline(&data, px.len(), None).map_err(|e| format!("{e:?}")), intact, "intact");
+            let i = at % data.len();
+            data[i] = to;
+            data.truncate(data.len() - cut % (data.len() / 4 + 1));
+            let skipped = skip_scanline(&data, px.len(), None).map_err(|e| format!("{e:?}"));
+            proptest::prop_assert_eq!(skipped, by_reading(&data, px.len(), None), "damaged");
+        }
+    }
+
+    #[test]
+    fn skipping_finds_encoded_scanlines() {
+        let px: Vec<[u8; 4]> = (0..300u32).map(|i| [low_byte(i as usize / 7), 7, 1, 130]).collect();
+        let mut enc = Vec::new();
+        write_scanline(&px, &mut enc);
+        let end = enc.len();
+        enc.extend([9, 9, 9]);
+        assert_eq!(skip_scanline(&enc, 300, None).ok(), Some((end, px[299])), "RLE line");
+        assert!(
+            matches!(skip_scanline(&enc[..end - 1], 300, None), Err(ScanError::Truncated)),
+            "cut short"
         );
     }
 }

@@ -48,6 +48,23 @@ impl OutputFormat {
     }
 }
 
+/// How hard the PNG writer compresses: a trade of write time against file size.
+///
+/// Measured on a 4096×3072 tone-mapped office render (8 bits, 2 cores; docs/performance.md):
+/// `Fast` about 0.2 s and 5.2 MB, `Balanced` about 3 s and 4.2 MB (−20 %), `Best` about 11 s
+/// and 4.0 MB (−24 %). The pixels are identical; only the DEFLATE effort differs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum PngCompression {
+    /// The `png` crate's fdeflate path with adaptive row filters: the fastest setting that still
+    /// compresses well, an order of magnitude faster than zlib's default level.
+    #[default]
+    Fast,
+    /// zlib level 6 (libpng's default) with adaptive filters.
+    Balanced,
+    /// zlib level 9 with adaptive filters.
+    Best,
+}
+
 /// How [`write_picture`] encodes its output; each field applies only to some formats.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WriteOptions {
@@ -55,6 +72,8 @@ pub struct WriteOptions {
     pub depth: Option<u8>,
     /// JPEG quality, 1..=100 (default 95).
     pub jpeg_quality: u8,
+    /// PNG only: DEFLATE effort (default [`PngCompression::Fast`]).
+    pub png_compression: PngCompression,
     /// RADIANCE only: header lines written after `#?RADIANCE`, in order (an echoed input
     /// header, the command line, `VIEW= ...`). Each must be one non-empty line.
     pub header_lines: Vec<String>,
@@ -70,6 +89,7 @@ impl Default for WriteOptions {
         Self {
             depth: None,
             jpeg_quality: 95,
+            png_compression: PngCompression::default(),
             header_lines: Vec::new(),
             encoding: ColorEncoding::Rgb,
             primaries: None,
@@ -126,7 +146,7 @@ pub fn write_picture(
     let standard = pixels.as_standard_layout();
     let flat = standard.as_slice().ok_or_else(|| invalid_argument("pixel array not contiguous"))?;
     write_atomically(path, |w| match format {
-        OutputFormat::Png => ldr::write_png(w, flat, width, height, depth),
+        OutputFormat::Png => ldr::write_png(w, flat, width, height, depth, opts.png_compression),
         OutputFormat::Jpeg => ldr::write_jpeg(w, flat, width, height, opts.jpeg_quality),
         OutputFormat::Tiff => ldr::write_tiff(w, flat, width, height, depth),
         OutputFormat::Radiance => radiance::write_radiance(w, standard.view(), opts),
