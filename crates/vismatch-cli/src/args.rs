@@ -3,7 +3,7 @@
 
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
-use vismatch_io::OutputFormat;
+use vismatch_io::{OutputFormat, PngCompression};
 use vismatch_pipeline::{Compat, Config, Contrast, Effect, Projection};
 
 /// Contrast ceiling names on the command line.
@@ -45,6 +45,17 @@ pub(crate) enum CompatArg {
     Paper,
     /// pcond's constants and rules.
     Pcond,
+}
+
+/// How hard the PNG writer compresses (same pixels, different size and time).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum PngCompressionArg {
+    /// fdeflate with adaptive filters: about 0.2 s and 5.2 MB for 4096×3072.
+    Fast,
+    /// zlib level 6: about 20% smaller, about 15 times slower.
+    Balanced,
+    /// zlib level 9: about 24% smaller, about 50 times slower.
+    Best,
 }
 
 /// Map a high-dynamic-range picture in absolute units (cd/m²) to a display so
@@ -127,6 +138,10 @@ pub(crate) struct LowArgs {
     /// Bits per channel for PNG (default 8) and TIFF (default 16).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
     pub(crate) depth: Option<String>,
+    /// PNG compression effort: fast (default), balanced (~20% smaller, ~15× slower to write)
+    /// or best (~24% smaller, ~50× slower).
+    #[arg(long, value_enum, default_value = "fast", value_name = "LEVEL")]
+    pub(crate) png_compression: PngCompressionArg,
     /// Paper or pcond constants where they differ.
     #[arg(long, value_enum, default_value = "paper")]
     pub(crate) compat: CompatArg,
@@ -175,6 +190,7 @@ pub(crate) struct HiArgs {
     pub(crate) json: Option<PathBuf>,
     pub(crate) explain: bool,
     pub(crate) depth: Option<u8>,
+    pub(crate) png_compression: PngCompression,
     pub(crate) strict: bool,
 }
 
@@ -231,6 +247,11 @@ impl LowArgs {
             json: self.json,
             explain: self.explain,
             depth,
+            png_compression: match self.png_compression {
+                PngCompressionArg::Fast => PngCompression::Fast,
+                PngCompressionArg::Balanced => PngCompression::Balanced,
+                PngCompressionArg::Best => PngCompression::Best,
+            },
             strict: self.strict,
         })
     }

@@ -188,6 +188,7 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
     header.push(command_line.replace(['\n', '\r'], " "));
     let opts = WriteOptions {
         depth: hi.depth,
+        png_compression: hi.png_compression,
         header_lines: header,
         primaries: (hi.format == OutputFormat::Radiance || hi.format == OutputFormat::Exr)
             .then_some(rendered.primaries),

@@ -219,7 +219,8 @@ impl HdrPicture {
 ///
 /// LDR files (PNG, JPEG, TIFF) are [`IoError::Unsupported`]: they carry no luminance.
 pub fn read_picture(path: &Path, limits: &Limits) -> Result<HdrPicture, IoError> {
-    let mut reader = BufReader::with_capacity(1 << 16, File::open(path)?);
+    // A large buffer: the RADIANCE reader takes its scanlines a buffer at a time.
+    let mut reader = BufReader::with_capacity(1 << 20, File::open(path)?);
     let head = reader.fill_buf()?;
     let starts = |magic: &[u8]| head.starts_with(magic);
     if starts(b"#?") {

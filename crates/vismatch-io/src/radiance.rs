@@ -24,8 +24,11 @@ const MAX_HEADER_BYTES: u64 = 1 << 20;
 const MAX_RESOLUTION_BYTES: u64 = 80;
 /// Working memory per pixel while reading: 4 bytes of RGBE plus 3 f32.
 const READ_BYTES_PER_PIXEL: u64 = 16;
-/// Rows encoded in parallel per batch while writing, bounding the encoded data held at once.
-const WRITE_BATCH_ROWS: usize = 64;
+/// Rows encoded per batch while writing, bounding the encoded data held at once (about
+/// 4 MB for a 4096-pixel width) while giving each thread many chunks.
+const WRITE_BATCH_ROWS: usize = 256;
+/// Rows encoded by one parallel task: the grain of the parallel write.
+const WRITE_CHUNK_ROWS: usize = 8;
 
 const RGBE_FORMAT: &str = "32-bit_rle_rgbe";
 const XYZE_FORMAT: &str = "32-bit_rle_xyze";
@@ -388,19 +391,26 @@ pub fn write_radiance<W: Write>(
 
     let pixels = pixels.as_standard_layout();
     let flat = pixels.as_slice().ok_or_else(|| invalid_argument("pixel array not contiguous"))?;
+    // Each scanline is encoded on its own, so the bytes cannot depend on how the work is split;
+    // the fixed chunks only set the parallel grain and bound the encoded data held at once.
     for batch in flat.chunks(WRITE_BATCH_ROWS * width * 3) {
         let encoded: Vec<Vec<u8>> = batch
-            .par_chunks(width * 3)
-            .map(|row| {
-                let px: Vec<[u8; 4]> =
-                    row.chunks_exact(3).map(|c| rgbe::encode_pixel([c[0], c[1], c[2]])).collect();
-                let mut out = Vec::new();
-                rgbe::write_scanline(&px, &mut out);
+            .par_chunks(WRITE_CHUNK_ROWS * width * 3)
+            .map_init(Vec::new, |planes, rows| {
+                // RLE rarely grows a scanline beyond its flat size (4 bytes a pixel).
+                #[expect(
+                    clippy::disallowed_methods,
+                    reason = "sized from the caller's pixel array, not from a file header"
+                )]
+                let mut out = Vec::with_capacity(rows.len() / 3 * 4 + WRITE_CHUNK_ROWS * 4);
+                for row in rows.chunks_exact(width * 3) {
+                    rgbe::write_row(row, planes, &mut out);
+                }
                 out
             })
             .collect();
-        for row in encoded {
-            w.write_all(&row)?;
+        for chunk in encoded {
+            w.write_all(&chunk)?;
         }
     }
     w.flush()?;

@@ -279,17 +279,47 @@ fn skip_old(
 }
 
 /// Appends one scanline as RADIANCE writes it: new RLE for lengths 8..=0x7fff, flat otherwise.
+#[cfg(test)]
 pub(crate) fn write_scanline(px: &[[u8; 4]], out: &mut Vec<u8>) {
     let len = px.len();
+    let planes: Vec<u8> = (0..4).flat_map(|c| px.iter().map(move |p| p[c])).collect();
+    write_planes(&planes, len, out);
+}
+
+/// Encodes one row of RGB `f32` triples with [`encode_pixel`] and appends it as RADIANCE
+/// writes it. `planes` is scratch space, reused across rows so that a row costs no allocation.
+pub(crate) fn write_row(row: &[f32], planes: &mut Vec<u8>, out: &mut Vec<u8>) {
+    let len = row.len() / 3;
+    planes.clear();
+    planes.resize(4 * len, 0);
+    // Component-major, so the run search below reads contiguous bytes.
+    let (r, rest) = planes.split_at_mut(len);
+    let (g, rest) = rest.split_at_mut(len);
+    let (b, e) = rest.split_at_mut(len);
+    for ((((c, r), g), b), e) in row.chunks_exact(3).zip(r).zip(g).zip(b).zip(e) {
+        [*r, *g, *b, *e] = encode_pixel([c[0], c[1], c[2]]);
+    }
+    write_planes(planes, len, out);
+}
+
+/// Appends a scanline of `len` pixels given as four component planes of `len` bytes each.
+fn write_planes(planes: &[u8], len: usize, out: &mut Vec<u8>) {
     if !NEW_RLE_LENGTHS.contains(&len) {
-        out.extend(px.iter().flatten());
+        let (r, rest) = planes.split_at(len);
+        let (g, rest) = rest.split_at(len);
+        let (b, e) = rest.split_at(len);
+        for (((&r, &g), &b), &e) in r.iter().zip(g).zip(b).zip(e) {
+            out.extend([r, g, b, e]);
+        }
         return;
     }
     out.extend([2, 2, high_byte(len), low_byte(len)]);
-    for comp in 0..4 {
-        let value = |k: usize| px[k][comp];
-        let run_at =
-            |k: usize| px[k..len.min(k + 127)].iter().take_while(|p| p[comp] == value(k)).count();
+    for plane in planes.chunks_exact(len) {
+        // Length of the run of equal bytes at `k`, at most 127 (the longest a code can say).
+        let run_at = |k: usize| {
+            let v = plane[k];
+            plane[k..len.min(k + 127)].iter().take_while(|&&b| b == v).count()
+        };
         let mut j = 0;
         while j < len {
             // Find the next run worth encoding; everything before it goes out as literals.
@@ -304,11 +334,11 @@ pub(crate) fn write_scanline(px: &[[u8; 4]], out: &mut Vec<u8>) {
             while j < beg {
                 let n = (beg - j).min(128);
                 out.push(low_byte(n));
-                out.extend((j..j + n).map(value));
+                out.extend_from_slice(&plane[j..j + n]);
                 j += n;
             }
             if run >= MIN_RUN {
-                out.extend([low_byte(128 + run), value(beg)]);
+                out.extend([low_byte(128 + run), plane[beg]]);
                 j = beg + run;
             }
         }

@@ -9,3 +9,4 @@ mod pfm;
 mod props;
 mod radiance;
 mod radiance_xcheck;
+mod threads;
