@@ -192,11 +192,14 @@ pub(crate) fn write_png<W: Write>(
         (0.30, 0.60),
         (0.15, 0.06),
     ));
-    enc.set_compression(match compression {
-        PngCompression::Fast => png::Compression::Fast,
-        PngCompression::Balanced => png::Compression::Balanced,
-        PngCompression::Best => png::Compression::High,
-    });
+    match compression {
+        PngCompression::Fast => enc.set_compression(png::Compression::Fast),
+        PngCompression::Balanced => {
+            enc.set_deflate_compression(png::DeflateCompression::Level(3));
+            enc.set_filter(png::Filter::Adaptive);
+        }
+        PngCompression::Best => enc.set_compression(png::Compression::High),
+    }
     let bytes: Vec<u8> = if depth == 16 {
         codes(flat, code_16)?.iter().flat_map(|v| v.to_be_bytes()).collect()
     } else {

@@ -302,6 +302,25 @@ pub(crate) fn write_row(row: &[f32], planes: &mut Vec<u8>, out: &mut Vec<u8>) {
     write_planes(planes, len, out);
 }
 
+/// Where the next run of at least [`MIN_RUN`] equal bytes at or after `from` starts, and its
+/// length (at most 127); `(plane.len(), 0)` if there is none.
+///
+/// RADIANCE steps from run to run (`fwritecolrs`); the first run of [`MIN_RUN`] or more that
+/// this meets is where the first window of [`MIN_RUN`] equal bytes starts, which is found here
+/// by a plain scan instead of one run measurement per position (a test compares the two).
+#[inline]
+fn next_run(plane: &[u8], from: usize) -> (usize, usize) {
+    let at = plane[from..].windows(MIN_RUN).position(|w| w.iter().all(|&b| b == w[0]));
+    match at {
+        Some(p) => {
+            let beg = from + p;
+            let v = plane[beg];
+            (beg, plane[beg..plane.len().min(beg + 127)].iter().take_while(|&&b| b == v).count())
+        }
+        None => (plane.len(), 0),
+    }
+}
+
 /// Appends a scanline of `len` pixels given as four component planes of `len` bytes each.
 fn write_planes(planes: &[u8], len: usize, out: &mut Vec<u8>) {
     if !NEW_RLE_LENGTHS.contains(&len) {
@@ -315,22 +334,10 @@ fn write_planes(planes: &[u8], len: usize, out: &mut Vec<u8>) {
     }
     out.extend([2, 2, high_byte(len), low_byte(len)]);
     for plane in planes.chunks_exact(len) {
-        // Length of the run of equal bytes at `k`, at most 127 (the longest a code can say).
-        let run_at = |k: usize| {
-            let v = plane[k];
-            plane[k..len.min(k + 127)].iter().take_while(|&&b| b == v).count()
-        };
         let mut j = 0;
         while j < len {
-            // Find the next run worth encoding; everything before it goes out as literals.
-            let (mut beg, mut run) = (j, 0);
-            while beg < len {
-                run = run_at(beg);
-                if run >= MIN_RUN {
-                    break;
-                }
-                beg += run;
-            }
+            // The next run worth encoding; everything before it goes out as literals.
+            let (beg, run) = next_run(plane, j);
             while j < beg {
                 let n = (beg - j).min(128);
                 out.push(low_byte(n));
@@ -536,6 +543,40 @@ mod tests {
             data.truncate(data.len() - cut % (data.len() / 4 + 1));
             let skipped = skip_scanline(&data, px.len(), None).map_err(|e| format!("{e:?}"));
             proptest::prop_assert_eq!(skipped, by_reading(&data, px.len(), None), "damaged");
+        }
+    }
+
+    /// RADIANCE's search: measure the run at each step, move past it if it is too short.
+    fn next_run_by_steps(plane: &[u8], from: usize) -> (usize, usize) {
+        let run_at = |k: usize| {
+            plane[k..plane.len().min(k + 127)].iter().take_while(|&&b| b == plane[k]).count()
+        };
+        let (mut beg, mut run) = (from, 0);
+        while beg < plane.len() {
+            run = run_at(beg);
+            if run >= MIN_RUN {
+                return (beg, run);
+            }
+            beg += run;
+        }
+        (plane.len(), 0)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+        #[test]
+        fn run_search_matches_radiance_stepping(
+            plane in proptest::collection::vec(0u8..3, 1..400),
+            from in proptest::num::usize::ANY,
+        ) {
+            let from = from % plane.len();
+            let found = next_run(&plane, from);
+            let expected = next_run_by_steps(&plane, from);
+            // Without a run both end at the plane's end; the run length then does not matter.
+            proptest::prop_assert_eq!(found.0, expected.0, "start");
+            if found.0 < plane.len() {
+                proptest::prop_assert_eq!(found.1, expected.1, "length");
+            }
         }
     }
 
