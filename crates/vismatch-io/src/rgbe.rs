@@ -551,9 +551,9 @@ mod tests {
         let run_at = |k: usize| {
             plane[k..plane.len().min(k + 127)].iter().take_while(|&&b| b == plane[k]).count()
         };
-        let (mut beg, mut run) = (from, 0);
+        let mut beg = from;
         while beg < plane.len() {
-            run = run_at(beg);
+            let run = run_at(beg);
             if run >= MIN_RUN {
                 return (beg, run);
             }
