@@ -310,15 +310,22 @@ pub(crate) fn write_row(row: &[f32], planes: &mut Vec<u8>, out: &mut Vec<u8>) {
 /// by a plain scan instead of one run measurement per position (a test compares the two).
 #[inline]
 fn next_run(plane: &[u8], from: usize) -> (usize, usize) {
-    let at = plane[from..].windows(MIN_RUN).position(|w| w.iter().all(|&b| b == w[0]));
-    match at {
-        Some(p) => {
-            let beg = from + p;
-            let v = plane[beg];
-            (beg, plane[beg..plane.len().min(beg + 127)].iter().take_while(|&&b| b == v).count())
+    // `same` counts the equal neighbours in a row ending at `i`: MIN_RUN − 1 of them make a run.
+    let mut same = 0;
+    for i in from + 1..plane.len() {
+        if plane[i] == plane[i - 1] {
+            same += 1;
+            if same == MIN_RUN - 1 {
+                let beg = i + 1 - MIN_RUN;
+                let v = plane[beg];
+                let end = plane.len().min(beg + 127);
+                return (beg, plane[beg..end].iter().take_while(|&&b| b == v).count());
+            }
+        } else {
+            same = 0;
         }
-        None => (plane.len(), 0),
     }
+    (plane.len(), 0)
 }
 
 /// Appends a scanline of `len` pixels given as four component planes of `len` bytes each.
