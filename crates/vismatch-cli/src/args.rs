@@ -50,11 +50,11 @@ pub(crate) enum CompatArg {
 /// How hard the PNG writer compresses (same pixels, different size and time).
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(crate) enum PngCompressionArg {
-    /// fdeflate with adaptive filters: about 0.2 s and 5.2 MB for 4096×3072.
+    /// fdeflate with adaptive filters (5.2 MB for a 4096×3072 render).
     Fast,
-    /// zlib level 6: about 20% smaller, about 15 times slower.
+    /// zlib level 3: about 14% smaller, about 2.4 times the write time.
     Balanced,
-    /// zlib level 9: about 24% smaller, about 50 times slower.
+    /// zlib level 9: about 24% smaller, about 19 times the write time.
     Best,
 }
 
@@ -138,8 +138,8 @@ pub(crate) struct LowArgs {
     /// Bits per channel for PNG (default 8) and TIFF (default 16).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
     pub(crate) depth: Option<String>,
-    /// PNG compression effort: fast (default), balanced (~20% smaller, ~15× slower to write)
-    /// or best (~24% smaller, ~50× slower).
+    /// PNG compression effort: fast (default), balanced (~14% smaller, ~2.4× the write
+    /// time) or best (~24% smaller, ~19×). The pixels are the same.
     #[arg(long, value_enum, default_value = "fast", value_name = "LEVEL")]
     pub(crate) png_compression: PngCompressionArg,
     /// Paper or pcond constants where they differ.
@@ -278,5 +278,19 @@ mod tests {
         let low =
             LowArgs::parse_from(["vismatch", "in.hdr", "-o", "o.png", "--display-range", "1"]);
         assert!(low.resolve().unwrap_err().contains("expected 1 < range"), "range");
+    }
+
+    #[test]
+    fn png_compression_option() {
+        let hi = |extra: &[&str]| {
+            let args = ["vismatch", "in.hdr", "-o", "out.png"].iter().chain(extra);
+            LowArgs::parse_from(args).resolve().map(|h| h.png_compression)
+        };
+        assert_eq!(hi(&[]), Ok(PngCompression::Fast), "default");
+        assert_eq!(hi(&["--png-compression", "balanced"]), Ok(PngCompression::Balanced), "mid");
+        assert_eq!(hi(&["--png-compression", "best"]), Ok(PngCompression::Best), "best");
+        let bad =
+            LowArgs::try_parse_from(["vismatch", "i.hdr", "-o", "o.png", "--png-compression", "9"]);
+        assert!(bad.is_err(), "unknown level refused");
     }
 }

@@ -50,16 +50,19 @@ impl OutputFormat {
 
 /// How hard the PNG writer compresses: a trade of write time against file size.
 ///
-/// Measured on a 4096×3072 tone-mapped office render (8 bits, 2 cores; docs/performance.md):
-/// `Fast` about 0.2 s and 5.2 MB, `Balanced` about 3 s and 4.2 MB (−20 %), `Best` about 11 s
-/// and 4.0 MB (−24 %). The pixels are identical; only the DEFLATE effort differs.
+/// The pixels are identical; only the DEFLATE effort differs. Measured on the 4096×3072
+/// tone-mapped office render, 8 bits, 2 cores (issue 7): `Fast` 5.23 MB; `Balanced` 4.49 MB
+/// (−14 %) in about 2.4× the write time; `Best` 3.98 MB (−24 %) in about 19×. `Fast` is the
+/// default because the write is then a fraction of the whole run, and a user who wants the
+/// smallest file can ask for it (or recompress with a PNG optimiser).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum PngCompression {
     /// The `png` crate's fdeflate path with adaptive row filters: the fastest setting that still
     /// compresses well, an order of magnitude faster than zlib's default level.
     #[default]
     Fast,
-    /// zlib level 6 (libpng's default) with adaptive filters.
+    /// zlib level 3 with adaptive filters: most of the gain of libpng's default level 6 (which
+    /// takes about 4× as long again for another 7 %).
     Balanced,
     /// zlib level 9 with adaptive filters.
     Best,

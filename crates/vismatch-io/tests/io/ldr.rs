@@ -3,7 +3,9 @@
 use std::path::Path;
 
 use ndarray::Array3;
-use vismatch_io::{srgb_encode, write_picture, IoError, OutputFormat, WriteOptions};
+use vismatch_io::{
+    srgb_encode, write_picture, IoError, OutputFormat, PngCompression, WriteOptions,
+};
 
 /// Linear inputs and their sRGB codes, from IEC 61966-2-1 evaluated independently (Python,
 /// f64): round(encode(x) · 255) and round(encode(x) · 65535).
@@ -52,6 +54,30 @@ fn known_values_have_known_codes() {
         assert_eq!(oracle(x, 255.0), u16::from(c8), "8-bit transfer function at {x}");
         assert_eq!(oracle(x, 65535.0), c16, "16-bit transfer function at {x}");
     }
+}
+
+#[test]
+fn png_compression_settings_change_the_size_not_the_pixels() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // A textured picture, so that the settings compress it differently.
+    let pixels = Array3::from_shape_fn((64, 200, 3), |(r, c, ch)| {
+        let t = (r * 200 + c) as f32;
+        0.5 * (1.0 + (t * 0.011 + ch as f32).sin()) * ((r % 7) as f32 / 7.0)
+    });
+    let mut seen = Vec::new();
+    for png_compression in [PngCompression::Fast, PngCompression::Balanced, PngCompression::Best] {
+        let path = dir.path().join(format!("{png_compression:?}.png"));
+        let opts = WriteOptions { png_compression, ..WriteOptions::default() };
+        write_picture(&path, pixels.view(), OutputFormat::Png, &opts).expect("writes");
+        let size = std::fs::metadata(&path).expect("written").len();
+        let decoded = image::open(&path).expect("decodes").into_rgb8().into_raw();
+        seen.push((png_compression, size, decoded));
+    }
+    for (setting, _, decoded) in &seen[1..] {
+        assert!(decoded == &seen[0].2, "{setting:?} decodes to the same pixels as Fast");
+    }
+    let sizes: Vec<u64> = seen.iter().map(|s| s.1).collect();
+    assert!(sizes[1] < sizes[0] && sizes[2] <= sizes[1], "more effort, smaller file: {sizes:?}");
 }
 
 #[test]
