@@ -38,25 +38,28 @@ fn to_f32(v: f64) -> f32 {
 /// which RGBE cannot represent; values of 2¹²⁷ and more saturate to the largest pixel.
 #[inline]
 pub(crate) fn encode_pixel(rgb: [f32; 3]) -> [u8; 4] {
-    let c = rgb.map(|v| if v.is_finite() && v > 0.0 { f64::from(v) } else { 0.0 });
+    // In f32, which gives the same bytes as RADIANCE's double arithmetic (a test compares
+    // them): the scale is a power of two, so `v · scale` is exact wherever it is ≥ 1, and
+    // below 1 the mantissa is 0 either way.
+    let c = rgb.map(|v| if v.is_finite() && v > 0.0 { v } else { 0.0 });
     let max = c[0].max(c[1]).max(c[2]);
-    if max <= 1e-32 {
+    if f64::from(max) <= 1e-32 {
         return [0; 4];
     }
-    // frexp: max = f · 2^e with f ∈ [0.5, 1); every f32 is a normal f64, so read the exponent bits.
-    let e = i32::try_from((max.to_bits() >> 52) & 0x7ff).unwrap_or(0) - 1022;
+    // frexp: max = f · 2^e with f ∈ [0.5, 1); max ≥ 1e-32 is a normal f32, so read its bits.
+    let e = i32::try_from((max.to_bits() >> 23) & 0xff).unwrap_or(0) - 126;
     let Ok(exponent) = u8::try_from(e + 128) else {
         return [255; 4];
     };
-    // 2^(8 − e), again from bits: 8 − e ∈ [−126, 115] for e within the u8 range above.
-    let scale = f64::from_bits(u64::try_from(8 - e + 1023).unwrap_or(1023) << 52);
+    // 2^(8 − e), again from bits: 8 − e ∈ [−119, 114] for e within the u8 range above.
+    let scale = f32::from_bits(u32::try_from(8 - e + 127).unwrap_or(127) << 23);
     let m = c.map(|v| mantissa(v * scale));
     [m[0], m[1], m[2], exponent]
 }
 
 #[inline]
 #[expect(clippy::cast_possible_truncation, reason = "v ∈ [0, 256) by construction; `as` floors")]
-fn mantissa(v: f64) -> u8 {
+fn mantissa(v: f32) -> u8 {
     v as u8
 }
 
@@ -310,16 +313,17 @@ pub(crate) fn write_row(row: &[f32], planes: &mut Vec<u8>, out: &mut Vec<u8>) {
 /// by a plain scan instead of one run measurement per position (a test compares the two).
 #[inline]
 fn next_run(plane: &[u8], from: usize) -> (usize, usize) {
-    // `same` counts the equal neighbours in a row ending at `i`: MIN_RUN − 1 of them make a run.
+    // `same` counts the equal neighbours in a row: MIN_RUN − 1 of them make a run.
     let mut same = 0;
-    for i in from + 1..plane.len() {
-        if plane[i] == plane[i - 1] {
+    let pairs = plane[from..].iter().zip(&plane[from + 1..]);
+    for (k, (a, b)) in pairs.enumerate() {
+        if a == b {
             same += 1;
             if same == MIN_RUN - 1 {
-                let beg = i + 1 - MIN_RUN;
-                let v = plane[beg];
+                // Pair k ends at from + k + 1, the run's last byte so far.
+                let beg = from + k + 2 - MIN_RUN;
                 let end = plane.len().min(beg + 127);
-                return (beg, plane[beg..end].iter().take_while(|&&b| b == v).count());
+                return (beg, plane[beg..end].iter().take_while(|&&x| x == *a).count());
             }
         } else {
             same = 0;
@@ -382,6 +386,40 @@ mod tests {
             "e=129"
         );
         assert_eq!(decode_pixel([128, 128, 128, 128]), [0.501_953_1; 3], "e=128");
+    }
+
+    /// RADIANCE's `setcolr` in double precision, as the writer computed it before.
+    fn encode_pixel_f64(rgb: [f32; 3]) -> [u8; 4] {
+        let c = rgb.map(|v| if v.is_finite() && v > 0.0 { f64::from(v) } else { 0.0 });
+        let max = c[0].max(c[1]).max(c[2]);
+        if max <= 1e-32 {
+            return [0; 4];
+        }
+        let e = i32::try_from((max.to_bits() >> 52) & 0x7ff).unwrap_or(0) - 1022;
+        let Ok(exponent) = u8::try_from(e + 128) else {
+            return [255; 4];
+        };
+        let scale = 2f64.powi(8 - e);
+        #[expect(clippy::cast_possible_truncation, reason = "in [0, 256)")]
+        let m = c.map(|v| (v * scale) as u8);
+        [m[0], m[1], m[2], exponent]
+    }
+
+    #[test]
+    fn f32_encoding_equals_double_precision() {
+        let mut v = f32::from_bits(1);
+        while v.is_finite() {
+            for rgb in [[v, v * 0.3, v * 0.007], [v * 0.5, v, 1e-38], [1.0, 0.99, v], [v, 0.0, -v]]
+            {
+                assert_eq!(encode_pixel(rgb), encode_pixel_f64(rgb), "{rgb:?}");
+            }
+            v = f32::from_bits(v.to_bits() + 7919);
+        }
+        for rgb in
+            [[f32::MAX; 3], [f32::MIN_POSITIVE; 3], [1e-32, 2e-32, 0.0], [f32::NAN, 1.0, 2.0]]
+        {
+            assert_eq!(encode_pixel(rgb), encode_pixel_f64(rgb), "{rgb:?}");
+        }
     }
 
     #[test]
