@@ -317,16 +317,13 @@ fn next_run(plane: &[u8], from: usize) -> (usize, usize) {
     let mut same = 0;
     let pairs = plane[from..].iter().zip(&plane[from + 1..]);
     for (k, (a, b)) in pairs.enumerate() {
-        if a == b {
-            same += 1;
-            if same == MIN_RUN - 1 {
-                // Pair k ends at from + k + 1, the run's last byte so far.
-                let beg = from + k + 2 - MIN_RUN;
-                let end = plane.len().min(beg + 127);
-                return (beg, plane[beg..end].iter().take_while(|&&x| x == *a).count());
-            }
-        } else {
-            same = 0;
+        // Without a branch on the comparison: in literal data it is unpredictable.
+        same = (same + 1) * usize::from(a == b);
+        if same == MIN_RUN - 1 {
+            // Pair k ends at from + k + 1, the run's last byte so far.
+            let beg = from + k + 2 - MIN_RUN;
+            let end = plane.len().min(beg + 127);
+            return (beg, plane[beg..end].iter().take_while(|&&x| x == *a).count());
         }
     }
     (plane.len(), 0)
