@@ -22,7 +22,8 @@ use crate::{
 const MAX_HEADER_BYTES: u64 = 1 << 20;
 /// The resolution line must end within this many bytes (`-Y 2147483647 +X 2147483647`).
 const MAX_RESOLUTION_BYTES: u64 = 80;
-/// Working memory per pixel while reading: 4 bytes of RGBE plus 3 f32.
+/// Working memory per pixel while reading: 3 f32, plus 4 bytes of RGBE when the picture is
+/// reoriented; the encoded data get what the limit leaves after this.
 const READ_BYTES_PER_PIXEL: u64 = 16;
 /// Rows encoded per batch while writing, bounding the encoded data held at once (about
 /// 4 MB for a 4096-pixel width) while giving each thread many chunks.
