@@ -85,11 +85,14 @@ fn io(c: &mut Criterion) {
     for (name, png_compression) in settings {
         let out = dir.path().join("out.png");
         let opts = WriteOptions { png_compression, ..WriteOptions::default() };
+        // The size each setting buys, once, whichever benches the filter selects.
+        let sized = dir.path().join(format!("{name}.png"));
+        write_picture(&sized, shown.view(), OutputFormat::Png, &opts).expect("write");
+        let size = std::fs::metadata(&sized).map(|m| m.len()).unwrap_or(0);
+        eprintln!("io/write/{name}: {size} bytes");
         g.bench_function(BenchmarkId::new("write", name), |b| {
             b.iter(|| write_picture(&out, shown.view(), OutputFormat::Png, &opts).expect("write"))
         });
-        let size = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
-        eprintln!("io/write/{name}: {size} bytes");
     }
     for (name, format, depth) in
         [("png16", OutputFormat::Png, Some(16)), ("jpeg", OutputFormat::Jpeg, None)]
