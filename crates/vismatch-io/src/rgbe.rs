@@ -38,25 +38,28 @@ fn to_f32(v: f64) -> f32 {
 /// which RGBE cannot represent; values of 2¹²⁷ and more saturate to the largest pixel.
 #[inline]
 pub(crate) fn encode_pixel(rgb: [f32; 3]) -> [u8; 4] {
-    let c = rgb.map(|v| if v.is_finite() && v > 0.0 { f64::from(v) } else { 0.0 });
+    // In f32, which gives the same bytes as RADIANCE's double arithmetic (a test compares
+    // them): the scale is a power of two, so `v · scale` is exact wherever it is ≥ 1, and
+    // below 1 the mantissa is 0 either way.
+    let c = rgb.map(|v| if v.is_finite() && v > 0.0 { v } else { 0.0 });
     let max = c[0].max(c[1]).max(c[2]);
-    if max <= 1e-32 {
+    if f64::from(max) <= 1e-32 {
         return [0; 4];
     }
-    // frexp: max = f · 2^e with f ∈ [0.5, 1); every f32 is a normal f64, so read the exponent bits.
-    let e = i32::try_from((max.to_bits() >> 52) & 0x7ff).unwrap_or(0) - 1022;
+    // frexp: max = f · 2^e with f ∈ [0.5, 1); max ≥ 1e-32 is a normal f32, so read its bits.
+    let e = i32::try_from((max.to_bits() >> 23) & 0xff).unwrap_or(0) - 126;
     let Ok(exponent) = u8::try_from(e + 128) else {
         return [255; 4];
     };
-    // 2^(8 − e), again from bits: 8 − e ∈ [−126, 115] for e within the u8 range above.
-    let scale = f64::from_bits(u64::try_from(8 - e + 1023).unwrap_or(1023) << 52);
+    // 2^(8 − e), again from bits: 8 − e ∈ [−119, 114] for e within the u8 range above.
+    let scale = f32::from_bits(u32::try_from(8 - e + 127).unwrap_or(127) << 23);
     let m = c.map(|v| mantissa(v * scale));
     [m[0], m[1], m[2], exponent]
 }
 
 #[inline]
 #[expect(clippy::cast_possible_truncation, reason = "v ∈ [0, 256) by construction; `as` floors")]
-fn mantissa(v: f64) -> u8 {
+fn mantissa(v: f32) -> u8 {
     v as u8
 }
 
@@ -193,37 +196,164 @@ fn read_old<R: BufRead>(
     Ok(())
 }
 
+/// Finds where one scanline of `len` pixels ends in `data` without decoding it: the number of
+/// bytes it takes and its last pixel (which an old-RLE repeat at the start of the next scanline
+/// refers to). `prev` is the pixel before the scanline, as for [`read_scanline`].
+///
+/// This is the sequential part of reading a picture: new-RLE scanlines have no length field, so
+/// their boundaries are found by walking the run and literal codes, skipping over the data;
+/// the scanlines are then decoded in parallel. It checks exactly what [`read_scanline`] checks,
+/// in the same order, so a bad file gives the same error (a test compares the two on random
+/// bytes); `Truncated` means `data` ends inside the scanline.
+pub(crate) fn skip_scanline(
+    data: &[u8],
+    len: usize,
+    prev: Option<[u8; 4]>,
+) -> Result<(usize, [u8; 4]), ScanError> {
+    if !NEW_RLE_LENGTHS.contains(&len) {
+        return skip_old(data, 0, len, prev);
+    }
+    let head = data.get(..4).ok_or(ScanError::Truncated)?;
+    if head[0] != 2 || head[1] != 2 || head[2] & 0x80 != 0 {
+        return skip_old(data, 0, len, prev);
+    }
+    if (usize::from(head[2]) << 8 | usize::from(head[3])) != len {
+        return Err(ScanError::Corrupt(
+            "scanline length in RLE marker does not match the picture width",
+        ));
+    }
+    let mut pos = 4;
+    let mut last = [0u8; 4];
+    for value in &mut last {
+        let mut j = 0;
+        while j < len {
+            let code = usize::from(*data.get(pos).ok_or(ScanError::Truncated)?);
+            let (n, run) = if code > 128 { (code - 128, true) } else { (code, false) };
+            if j + n > len {
+                return Err(ScanError::Corrupt("run-length code overruns the scanline"));
+            }
+            // A run is its code and one value; a literal its code and `n` values.
+            let end = pos + 1 + if run { 1 } else { n };
+            let stretch = data.get(pos + 1..end).ok_or(ScanError::Truncated)?;
+            if let Some(&v) = stretch.last() {
+                *value = v;
+            }
+            pos = end;
+            j += n;
+        }
+    }
+    Ok((pos, last))
+}
+
+/// [`skip_scanline`] for flat pixels with old-style repeat records, starting at `pos`.
+fn skip_old(
+    data: &[u8],
+    mut pos: usize,
+    len: usize,
+    prev: Option<[u8; 4]>,
+) -> Result<(usize, [u8; 4]), ScanError> {
+    let (mut j, mut shift, mut last) = (0usize, 0u32, prev);
+    while j < len {
+        let p = data.get(pos..pos + 4).ok_or(ScanError::Truncated)?;
+        let px = [p[0], p[1], p[2], p[3]];
+        pos += 4;
+        if px[..3] == [1, 1, 1] {
+            let count = match (px[3], shift) {
+                (0, _) => 0,
+                (n, s) if s < 56 => u64::from(n) << s,
+                _ => u64::MAX,
+            };
+            if last.is_none() {
+                return Err(ScanError::Corrupt("old-style repeat before the first pixel"));
+            }
+            let Some(count) = usize::try_from(count).ok().filter(|&c| c <= len - j) else {
+                return Err(ScanError::Corrupt("old-style repeat overruns the scanline"));
+            };
+            j += count;
+            shift = shift.saturating_add(8);
+        } else {
+            j += 1;
+            last = Some(px);
+            shift = 0;
+        }
+    }
+    // `len` ≥ 1 pixels were stored, so there is a last one (a repeat needs one before it).
+    Ok((pos, last.unwrap_or_default()))
+}
+
 /// Appends one scanline as RADIANCE writes it: new RLE for lengths 8..=0x7fff, flat otherwise.
+#[cfg(test)]
 pub(crate) fn write_scanline(px: &[[u8; 4]], out: &mut Vec<u8>) {
     let len = px.len();
+    let planes: Vec<u8> = (0..4).flat_map(|c| px.iter().map(move |p| p[c])).collect();
+    write_planes(&planes, len, out);
+}
+
+/// Encodes one row of RGB `f32` triples with [`encode_pixel`] and appends it as RADIANCE
+/// writes it. `planes` is scratch space, reused across rows so that a row costs no allocation.
+pub(crate) fn write_row(row: &[f32], planes: &mut Vec<u8>, out: &mut Vec<u8>) {
+    let len = row.len() / 3;
+    planes.clear();
+    planes.resize(4 * len, 0);
+    // Component-major, so the run search below reads contiguous bytes.
+    let (r, rest) = planes.split_at_mut(len);
+    let (g, rest) = rest.split_at_mut(len);
+    let (b, e) = rest.split_at_mut(len);
+    for ((((c, r), g), b), e) in row.chunks_exact(3).zip(r).zip(g).zip(b).zip(e) {
+        [*r, *g, *b, *e] = encode_pixel([c[0], c[1], c[2]]);
+    }
+    write_planes(planes, len, out);
+}
+
+/// Where the next run of at least [`MIN_RUN`] equal bytes at or after `from` starts, and its
+/// length (at most 127); `(plane.len(), 0)` if there is none.
+///
+/// RADIANCE steps from run to run (`fwritecolrs`); the first run of [`MIN_RUN`] or more that
+/// this meets is where the first window of [`MIN_RUN`] equal bytes starts, which is found here
+/// by a plain scan instead of one run measurement per position (a test compares the two).
+#[inline]
+fn next_run(plane: &[u8], from: usize) -> (usize, usize) {
+    // `same` counts the equal neighbours in a row: MIN_RUN − 1 of them make a run.
+    let mut same = 0;
+    let pairs = plane[from..].iter().zip(&plane[from + 1..]);
+    for (k, (a, b)) in pairs.enumerate() {
+        // Without a branch on the comparison: in literal data it is unpredictable.
+        same = (same + 1) * usize::from(a == b);
+        if same == MIN_RUN - 1 {
+            // Pair k ends at from + k + 1, the run's last byte so far.
+            let beg = from + k + 2 - MIN_RUN;
+            let end = plane.len().min(beg + 127);
+            return (beg, plane[beg..end].iter().take_while(|&&x| x == *a).count());
+        }
+    }
+    (plane.len(), 0)
+}
+
+/// Appends a scanline of `len` pixels given as four component planes of `len` bytes each.
+fn write_planes(planes: &[u8], len: usize, out: &mut Vec<u8>) {
     if !NEW_RLE_LENGTHS.contains(&len) {
-        out.extend(px.iter().flatten());
+        let (r, rest) = planes.split_at(len);
+        let (g, rest) = rest.split_at(len);
+        let (b, e) = rest.split_at(len);
+        for (((&r, &g), &b), &e) in r.iter().zip(g).zip(b).zip(e) {
+            out.extend([r, g, b, e]);
+        }
         return;
     }
     out.extend([2, 2, high_byte(len), low_byte(len)]);
-    for comp in 0..4 {
-        let value = |k: usize| px[k][comp];
-        let run_at =
-            |k: usize| px[k..len.min(k + 127)].iter().take_while(|p| p[comp] == value(k)).count();
+    for plane in planes.chunks_exact(len) {
         let mut j = 0;
         while j < len {
-            // Find the next run worth encoding; everything before it goes out as literals.
-            let (mut beg, mut run) = (j, 0);
-            while beg < len {
-                run = run_at(beg);
-                if run >= MIN_RUN {
-                    break;
-                }
-                beg += run;
-            }
+            // The next run worth encoding; everything before it goes out as literals.
+            let (beg, run) = next_run(plane, j);
             while j < beg {
                 let n = (beg - j).min(128);
                 out.push(low_byte(n));
-                out.extend((j..j + n).map(value));
+                out.extend_from_slice(&plane[j..j + n]);
                 j += n;
             }
             if run >= MIN_RUN {
-                out.extend([low_byte(128 + run), value(beg)]);
+                out.extend([low_byte(128 + run), plane[beg]]);
                 j = beg + run;
             }
         }
@@ -253,6 +383,40 @@ mod tests {
             "e=129"
         );
         assert_eq!(decode_pixel([128, 128, 128, 128]), [0.501_953_1; 3], "e=128");
+    }
+
+    /// RADIANCE's `setcolr` in double precision, as the writer computed it before.
+    fn encode_pixel_f64(rgb: [f32; 3]) -> [u8; 4] {
+        let c = rgb.map(|v| if v.is_finite() && v > 0.0 { f64::from(v) } else { 0.0 });
+        let max = c[0].max(c[1]).max(c[2]);
+        if max <= 1e-32 {
+            return [0; 4];
+        }
+        let e = i32::try_from((max.to_bits() >> 52) & 0x7ff).unwrap_or(0) - 1022;
+        let Ok(exponent) = u8::try_from(e + 128) else {
+            return [255; 4];
+        };
+        let scale = 2f64.powi(8 - e);
+        #[expect(clippy::cast_possible_truncation, reason = "in [0, 256)")]
+        let m = c.map(|v| (v * scale) as u8);
+        [m[0], m[1], m[2], exponent]
+    }
+
+    #[test]
+    fn f32_encoding_equals_double_precision() {
+        let mut v = f32::from_bits(1);
+        while v.is_finite() {
+            for rgb in [[v, v * 0.3, v * 0.007], [v * 0.5, v, 1e-38], [1.0, 0.99, v], [v, 0.0, -v]]
+            {
+                assert_eq!(encode_pixel(rgb), encode_pixel_f64(rgb), "{rgb:?}");
+            }
+            v = f32::from_bits(v.to_bits() + 7919);
+        }
+        for rgb in
+            [[f32::MAX; 3], [f32::MIN_POSITIVE; 3], [1e-32, 2e-32, 0.0], [f32::NAN, 1.0, 2.0]]
+        {
+            assert_eq!(encode_pixel(rgb), encode_pixel_f64(rgb), "{rgb:?}");
+        }
     }
 
     #[test]
@@ -355,6 +519,120 @@ mod tests {
                 Err(ScanError::Corrupt(_))
             ),
             "repeat with nothing before"
+        );
+    }
+
+    /// What `read_scanline` makes of `data`: bytes consumed and the last pixel, or the error.
+    fn by_reading(
+        data: &[u8],
+        len: usize,
+        prev: Option<[u8; 4]>,
+    ) -> Result<(usize, [u8; 4]), String> {
+        let mut rest = data;
+        let mut dst = vec![0u8; len * 4];
+        let mut planar = dst.clone();
+        match read_scanline(&mut rest, &mut dst, prev, &mut planar) {
+            Ok(()) => {
+                let last = [dst[4 * len - 4], dst[4 * len - 3], dst[4 * len - 2], dst[4 * len - 1]];
+                Ok((data.len() - rest.len(), last))
+            }
+            Err(e) => Err(format!("{e:?}")),
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4000))]
+        /// The skip pass agrees with the decoder on every input: the same length and last
+        /// pixel for a good scanline, the same error for a bad one.
+        #[test]
+        fn skipping_agrees_with_reading(
+            len in 1usize..40,
+            marker in proptest::bool::ANY,
+            body in proptest::collection::vec(
+                proptest::prop_oneof![proptest::num::u8::ANY, 0u8..4, 126u8..=136],
+                0..400,
+            ),
+            prev in proptest::option::of(proptest::array::uniform4(proptest::num::u8::ANY)),
+        ) {
+            let mut data = if marker { vec![2, 2, 0, low_byte(len)] } else { Vec::new() };
+            data.extend(body);
+            let skipped = skip_scanline(&data, len, prev).map_err(|e| format!("{e:?}"));
+            proptest::prop_assert_eq!(skipped, by_reading(&data, len, prev), "len {}", len);
+        }
+    }
+
+    use proptest::strategy::Strategy as _;
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+        /// The same on real encoded scanlines (runs and literals), damaged by a changed byte and
+        /// a cut.
+        #[test]
+        fn skipping_agrees_with_reading_damaged_lines(
+            // Even values only: a flat pixel 1, 1, 1, n would read as an old-style repeat.
+            px in proptest::collection::vec(proptest::array::uniform4((0u8..3).prop_map(|v| 2 * v)), 1..300),
+            at in proptest::num::usize::ANY,
+            to in proptest::num::u8::ANY,
+            cut in proptest::num::usize::ANY,
+        ) {
+            let mut data = Vec::new();
+            write_scanline(&px, &mut data);
+            let intact = by_reading(&data, px.len(), None);
+            proptest::prop_assert!(intact.is_ok(), "intact line decodes: {:?}", intact);
+            proptest::prop_assert_eq!(skip_scanline(&data, px.len(), None).map_err(|e| format!("{e:?}")), intact, "intact");
+            let i = at % data.len();
+            data[i] = to;
+            data.truncate(data.len() - cut % (data.len() / 4 + 1));
+            let skipped = skip_scanline(&data, px.len(), None).map_err(|e| format!("{e:?}"));
+            proptest::prop_assert_eq!(skipped, by_reading(&data, px.len(), None), "damaged");
+        }
+    }
+
+    /// RADIANCE's search: measure the run at each step, move past it if it is too short.
+    fn next_run_by_steps(plane: &[u8], from: usize) -> (usize, usize) {
+        let run_at = |k: usize| {
+            plane[k..plane.len().min(k + 127)].iter().take_while(|&&b| b == plane[k]).count()
+        };
+        let mut beg = from;
+        while beg < plane.len() {
+            let run = run_at(beg);
+            if run >= MIN_RUN {
+                return (beg, run);
+            }
+            beg += run;
+        }
+        (plane.len(), 0)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+        #[test]
+        fn run_search_matches_radiance_stepping(
+            plane in proptest::collection::vec(0u8..3, 1..400),
+            from in proptest::num::usize::ANY,
+        ) {
+            let from = from % plane.len();
+            let found = next_run(&plane, from);
+            let expected = next_run_by_steps(&plane, from);
+            // Without a run both end at the plane's end; the run length then does not matter.
+            proptest::prop_assert_eq!(found.0, expected.0, "start");
+            if found.0 < plane.len() {
+                proptest::prop_assert_eq!(found.1, expected.1, "length");
+            }
+        }
+    }
+
+    #[test]
+    fn skipping_finds_encoded_scanlines() {
+        let px: Vec<[u8; 4]> = (0..300u32).map(|i| [low_byte(i as usize / 7), 7, 1, 130]).collect();
+        let mut enc = Vec::new();
+        write_scanline(&px, &mut enc);
+        let end = enc.len();
+        enc.extend([9, 9, 9]);
+        assert_eq!(skip_scanline(&enc, 300, None).ok(), Some((end, px[299])), "RLE line");
+        assert!(
+            matches!(skip_scanline(&enc[..end - 1], 300, None), Err(ScanError::Truncated)),
+            "cut short"
         );
     }
 }
