@@ -1,6 +1,9 @@
 //! One criterion group per stage of the operator (read, census, fovea,
 //! histogram, map, write), on a generated 4096×3072 window scene, so each
-//! stage can be timed alone: `cargo bench --bench stages -- fovea`.
+//! stage can be timed alone: `cargo bench --bench stages -- fovea`. `run/*` is
+//! the whole operator, whose map pass fuses the effects (veil add, acuity
+//! sampling, colour) with the mapping: `run/effects-on` against `run/effects-off`
+//! is what the effects' per-pixel work costs inside it.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use ndarray::Array3;
@@ -14,7 +17,7 @@ use vismatch::io::{
 };
 use vismatch::pipeline::{
     census, fovea::FovealImage, luminance_coefficients, lut::PixelScale, map_pixels, output_space,
-    Config, GamutClip, Mapping, Target, View, ViewOptions,
+    run, Config, Effect, GamutClip, Mapping, RunOptions, Target, View, ViewOptions,
 };
 
 const W: usize = 4096;
@@ -86,6 +89,7 @@ fn stages(c: &mut Criterion) {
     g.bench_function("luminance", |b| {
         b.iter(|| census::luminances(black_box(pixels.view()), coef))
     });
+    g.bench_function("luminance-stats", |b| b.iter(|| census::stats(black_box(&lum))));
     g.bench_function("fovea", |b| {
         b.iter(|| FovealImage::new(black_box(pixels.view()), &v, fsize, coef))
     });
@@ -118,6 +122,17 @@ fn stages(c: &mut Criterion) {
                 )
             },
         );
+    }
+    for (name, effect) in [("effects-off", Effect::Off), ("effects-on", Effect::On)] {
+        let config = Config { veil: effect, acuity: effect, color: effect, ..Config::default() };
+        let info = PictureInfo { view: Some("-vtv -vh 60 -vv 46.8".into()), ..info.clone() };
+        g.bench_function(BenchmarkId::new("run", name), |b| {
+            b.iter_batched(
+                || HdrPicture { pixels: pixels.clone(), info: info.clone() },
+                |p| run(p, &config, Target::Srgb, RunOptions::default()).expect("run"),
+                criterion::BatchSize::LargeInput,
+            )
+        });
     }
     let display_pixels = pixels.mapv(|v| (v * 0.02).min(1.0));
     for (name, fmt) in

@@ -4,7 +4,7 @@
 use crate::acuity::acuity;
 use crate::error::AcuityError;
 use crate::num::floor_index;
-use crate::pyramid::Pyramid;
+use crate::pyramid::Coarse;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
 
@@ -77,6 +77,7 @@ fn lerp2(v: &[f64], fw: usize, gx: GridPos, gy: GridPos) -> f64 {
 /// The blur size each pixel needs, as both filters (the mip-map and the exact Gaussian)
 /// compute it: La and ppd (or, for [`LevelRule::Pcond`], the sample size) interpolated from the
 /// foveal grid, then [`LevelRule::size`].
+#[derive(Clone)]
 pub(crate) struct BlurSizes<'a> {
     la: &'a [f64],
     ppd: &'a [f64],
@@ -251,7 +252,7 @@ pub fn blur_to_acuity(
 /// a grid of the same size (the pipeline computes it from the view), interpolated the same way.
 ///
 /// A pixel where the picture cannot show finer detail than the eye resolves (2R ≥ ppd under the
-/// paper's rule) is copied unchanged; otherwise it is a trilinear [`Pyramid::sample`] at the
+/// paper's rule) is copied unchanged; otherwise it is a trilinear [`crate::Pyramid::sample`] at the
 /// level `rule` gives. Non-finite La counts as no light (the acuity floor). Rows run in
 /// parallel, each computed by one thread, so the output does not depend on the thread count;
 /// for finite non-negative input the output is finite and non-negative.
@@ -273,34 +274,126 @@ pub fn blur_to_acuity_with(
     fh: usize,
     rule: LevelRule,
 ) -> Result<Array3<f32>, AcuityError> {
-    validate(&pixels, la, pixels_per_degree, fw, fh)?;
-    let (h, w, _) = pixels.dim();
-    let sizes = BlurSizes::new(la, pixels_per_degree, fw, fh, w, rule);
-    if !sizes.any() {
-        return Ok(pixels.to_owned());
-    }
-    let pyr = Pyramid::new(pixels)?;
-    let mut out = Array3::<f32>::zeros((h, w, 3));
-    out.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, mut row)| {
-        let gy = sizes.row(y, h);
-        let src = pixels.index_axis(Axis(0), y);
-        for x in 0..w {
-            match sizes.size(x, gy).map(|size| rule.level(size)) {
-                Some(level) => {
-                    let v = pyr.sample(x as f64, y as f64, level);
-                    for c in 0..3 {
-                        row[[x, c]] = v[c];
-                    }
-                }
-                None => {
-                    for c in 0..3 {
-                        row[[x, c]] = src[[x, c]];
-                    }
-                }
-            }
-        }
-    });
+    let blur = AcuityBlur::new(pixels, la, pixels_per_degree, fw, fh, rule)?;
+    let mut out = pixels.to_owned();
+    blur.apply_in_place(&mut out);
     Ok(out)
+}
+
+/// [`blur_to_acuity_with`] written over the picture it reads: the same output, bit for bit,
+/// without a second full-size picture (the pyramid's coarser levels, a third of the picture,
+/// are all it keeps besides).
+///
+/// # Errors
+/// As [`blur_to_acuity_with`].
+pub fn blur_to_acuity_in_place(
+    pixels: &mut Array3<f32>,
+    la: &[f64],
+    pixels_per_degree: &[f64],
+    fw: usize,
+    fh: usize,
+    rule: LevelRule,
+) -> Result<(), AcuityError> {
+    let blur = AcuityBlur::new(pixels.view(), la, pixels_per_degree, fw, fh, rule)?;
+    blur.apply_in_place(pixels);
+    Ok(())
+}
+
+/// The variable-acuity filter one pixel at a time, for passes that do more per pixel (the
+/// pipeline blurs inside its map pass) and for blurring in place.
+///
+/// Built from the picture, it keeps the pyramid's levels 1 and up and the blur sizes; a pixel's
+/// output then depends only on its own value and those levels. Level 0 is sampled only at pixel
+/// centres, where its bilinear value is the pixel itself, so [`AcuityBlur::pixel`] needs
+/// nothing of the picture but the pixel: any pass may write its output over the picture.
+#[derive(Clone)]
+pub struct AcuityBlur<'a> {
+    sizes: BlurSizes<'a>,
+    coarse: Option<Coarse>,
+    rule: LevelRule,
+    width: usize,
+    height: usize,
+}
+
+impl std::fmt::Debug for AcuityBlur<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AcuityBlur")
+            .field("rule", &self.rule)
+            .field("width", &self.width)
+            .field("height", &self.height)
+            .field("blurs", &self.coarse.is_some())
+            .finish_non_exhaustive()
+    }
+}
+
+/// The grid row of one picture row of an [`AcuityBlur`] ([`AcuityBlur::row`]).
+#[derive(Clone, Copy, Debug)]
+pub struct BlurRow {
+    y: usize,
+    gy: GridPos,
+}
+
+impl<'a> AcuityBlur<'a> {
+    /// Prepares the filter for `pixels` (see [`blur_to_acuity_with`] for the arguments). The
+    /// pyramid is built only when some pixel needs a blur.
+    ///
+    /// # Errors
+    /// As [`blur_to_acuity_with`].
+    pub fn new(
+        pixels: ArrayView3<f32>,
+        la: &'a [f64],
+        pixels_per_degree: &'a [f64],
+        fw: usize,
+        fh: usize,
+        rule: LevelRule,
+    ) -> Result<Self, AcuityError> {
+        validate(&pixels, la, pixels_per_degree, fw, fh)?;
+        let (height, width, _) = pixels.dim();
+        let sizes = BlurSizes::new(la, pixels_per_degree, fw, fh, width, rule);
+        let coarse = sizes.any().then(|| Coarse::new(pixels));
+        Ok(AcuityBlur { sizes, coarse, rule, width, height })
+    }
+
+    /// Whether any pixel is blurred at all (if not, [`AcuityBlur::pixel`] is the identity).
+    #[must_use]
+    pub fn blurs(&self) -> bool {
+        self.coarse.is_some()
+    }
+
+    /// What [`AcuityBlur::pixel`] needs of picture row `y` (computed once per row).
+    #[must_use]
+    pub fn row(&self, y: usize) -> BlurRow {
+        BlurRow { y, gy: self.sizes.row(y, self.height) }
+    }
+
+    /// The output of pixel `x` of `row`, whose value in the picture the filter was built from
+    /// is `own`: unchanged (bit for bit) where the eye resolves what the picture shows,
+    /// otherwise the trilinear mip-map sample at the level of eq 15's blur size.
+    #[inline]
+    #[must_use]
+    pub fn pixel(&self, row: BlurRow, x: usize, own: [f32; 3]) -> [f32; 3] {
+        let Some(coarse) = &self.coarse else { return own };
+        match self.sizes.size(x, row.gy) {
+            Some(size) => {
+                coarse.sample_at_pixel(own, x as f64, row.y as f64, self.rule.level(size))
+            }
+            None => own,
+        }
+    }
+
+    /// Blurs `pixels`, the picture the filter was built from, in place; rows in parallel.
+    pub fn apply_in_place(&self, pixels: &mut Array3<f32>) {
+        if !self.blurs() || pixels.dim() != (self.height, self.width, 3) {
+            return;
+        }
+        pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, mut line)| {
+            let row = self.row(y);
+            for (x, mut px) in line.axis_iter_mut(Axis(0)).enumerate() {
+                let v = self.pixel(row, x, [px[0], px[1], px[2]]);
+                px.iter_mut().zip(v).for_each(|(p, v)| *p = v);
+            }
+        });
+    }
 }
 
 #[cfg(test)]
@@ -324,6 +417,63 @@ mod tests {
         {
             let got = LevelRule::Pcond.level(sr);
             assert!((got - want).abs() < 1e-12, "pcond level({sr}) = {got}, want {want}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod in_place_tests {
+    use super::*;
+    use crate::Pyramid;
+
+    /// The filter as it was before it could write over its input: every blurred pixel a
+    /// [`Pyramid::sample`] of the unblurred picture, level 0 included.
+    fn reference(
+        pixels: &Array3<f32>,
+        la: &[f64],
+        ppd: &[f64],
+        fw: usize,
+        fh: usize,
+        rule: LevelRule,
+    ) -> Array3<f32> {
+        let (h, w, _) = pixels.dim();
+        let sizes = BlurSizes::new(la, ppd, fw, fh, w, rule);
+        let pyr = Pyramid::new(pixels.view()).expect("pyramid");
+        let mut out = pixels.clone();
+        for y in 0..h {
+            let gy = sizes.row(y, h);
+            for x in 0..w {
+                if let Some(size) = sizes.size(x, gy) {
+                    let v = pyr.sample(x as f64, y as f64, rule.level(size));
+                    for c in 0..3 {
+                        out[[y, x, c]] = v[c];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn in_place_blur_is_the_pyramid_sample_bit_for_bit() {
+        let (h, w, fw, fh) = (45, 62, 6, 5);
+        let mut s = 12345u64;
+        let pixels = Array3::from_shape_fn((h, w, 3), |_| {
+            s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            crate::num::to_f32((s >> 11) as f64 / (1u64 << 53) as f64 * 4.0)
+        });
+        // From the acuity floor up to daylight across the grid: some pixels blurred, some not,
+        // at levels below and above 1.
+        let la: Vec<f64> = (0..fw * fh).map(|k| 10f64.powf(k as f64 / 5.0 - 4.0)).collect();
+        let ppd = vec![30.0; fw * fh];
+        for rule in [LevelRule::Paper, LevelRule::Pcond] {
+            let want = reference(&pixels, &la, &ppd, fw, fh, rule);
+            let mut got = pixels.clone();
+            blur_to_acuity_in_place(&mut got, &la, &ppd, fw, fh, rule).expect("blur");
+            let same = got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{rule:?}: in place differs from the pyramid sample");
+            let changed = got.iter().zip(&pixels).filter(|(a, b)| a != b).count();
+            assert!(changed > 0 && changed < got.len(), "{rule:?}: {changed} changed");
         }
     }
 }

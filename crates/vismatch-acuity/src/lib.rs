@@ -63,5 +63,8 @@ pub use exact::{
     blur_to_acuity_exact, blur_to_acuity_using, gaussian_sigma, AcuityFilter,
     EXACT_TRUNCATION_SIGMAS,
 };
-pub use filter::{blur_sizes, blur_to_acuity, blur_to_acuity_with, LevelRule};
+pub use filter::{
+    blur_sizes, blur_to_acuity, blur_to_acuity_in_place, blur_to_acuity_with, AcuityBlur, BlurRow,
+    LevelRule,
+};
 pub use pyramid::Pyramid;

@@ -80,10 +80,86 @@ pub struct Pyramid<'a> {
     /// Level 0 in standard (row-major, contiguous) layout when `base` is not: sampling reads
     /// flat slices.
     base_copy: Option<Array3<f32>>,
-    coarse: Vec<Array3<f32>>,
-    /// Per level: (columns, rows) of the level over those of the picture, to map coordinates
-    /// without a division per sample.
+    coarse: Coarse,
+}
+
+/// The levels of a [`Pyramid`] below the picture (1 and up), owned: what the filter samples
+/// besides the pixel itself, so that it can write its output over the picture it reads.
+#[derive(Clone, Debug)]
+pub(crate) struct Coarse {
+    levels: Vec<Array3<f32>>,
+    /// Per level, 0 included: (columns, rows) of the level over those of the picture, to map
+    /// coordinates without a division per sample.
     scale: Vec<(f64, f64)>,
+}
+
+impl Coarse {
+    /// Levels 1 and up of `pixels` (already checked non-empty with three channels).
+    pub(crate) fn new(pixels: ArrayView3<'_, f32>) -> Self {
+        let (height, width, _) = pixels.dim();
+        let mut levels: Vec<Array3<f32>> = Vec::new();
+        let (mut h, mut w) = (height, width);
+        while h > 1 || w > 1 {
+            let next = match levels.last() {
+                Some(prev) => halve(prev.view()),
+                None => halve(pixels),
+            };
+            (h, w) = (next.dim().0, next.dim().1);
+            levels.push(next);
+        }
+        let scale = std::iter::once((1.0, 1.0))
+            .chain(
+                levels
+                    .iter()
+                    .map(|c| (c.dim().1 as f64 / width as f64, c.dim().0 as f64 / height as f64)),
+            )
+            .collect();
+        Coarse { levels, scale }
+    }
+
+    /// Number of levels, the picture included.
+    pub(crate) fn levels(&self) -> usize {
+        self.levels.len() + 1
+    }
+
+    /// Bilinear value of coarse level `k` ≥ 1 (clamped to the last) at picture coordinates, as
+    /// [`Pyramid`] samples it.
+    #[inline]
+    fn bilinear(&self, k: usize, x: f64, y: f64) -> [f64; 3] {
+        let i = k.clamp(1, self.levels.len().max(1)) - 1;
+        let Some(lv) = self.levels.get(i) else { return [0.0; 3] };
+        let (h, w, _) = lv.dim();
+        // Standard layout by construction (fresh arrays).
+        let data = lv.as_slice().unwrap_or(&[]);
+        bilinear_in(data, w, h, self.scale[i + 1], x, y)
+    }
+
+    /// Trilinear sample at picture coordinates (x, y), pixel centres at integers, as
+    /// [`Pyramid::sample`]: `own` is the picture's own value at (x, y) when x and y are whole
+    /// pixels (level 0's bilinear there is the pixel itself), `None` otherwise (level 0 is then
+    /// not available here; only levels ≥ 1 may be asked for).
+    #[inline]
+    pub(crate) fn sample_at_pixel(&self, own: [f32; 3], x: f64, y: f64, level: f64) -> [f32; 3] {
+        let top = (self.levels() - 1) as f64;
+        let level = if level.is_nan() { 0.0 } else { level.clamp(0.0, top) };
+        let k0 = floor_index(level);
+        let t = level - k0 as f64;
+        // Level 0 at a pixel centre: both bilinear weights are 0, the pixel's own value. The
+        // `+ 0.0` is what the weighted sum adds for the neighbours' zero weights.
+        let at = |k: usize| -> [f64; 3] {
+            if k == 0 {
+                own.map(|v| finite_or_zero(v) + 0.0)
+            } else {
+                self.bilinear(k, x, y)
+            }
+        };
+        let a = at(k0);
+        if t <= 0.0 {
+            return a.map(to_f32);
+        }
+        let b = at(k0 + 1);
+        [0, 1, 2].map(|c| to_f32((1.0 - t) * a[c] + t * b[c]))
+    }
 }
 
 impl<'a> Pyramid<'a> {
@@ -96,54 +172,26 @@ impl<'a> Pyramid<'a> {
         if height == 0 || width == 0 || channels != 3 {
             return Err(AcuityError::InvalidShape { height, width, channels });
         }
-        let mut coarse: Vec<Array3<f32>> = Vec::new();
-        let (mut h, mut w) = (height, width);
-        while h > 1 || w > 1 {
-            let next = match coarse.last() {
-                Some(prev) => halve(prev.view()),
-                None => halve(pixels),
-            };
-            (h, w) = (next.dim().0, next.dim().1);
-            coarse.push(next);
-        }
+        let coarse = Coarse::new(pixels);
         let base_copy =
             (!pixels.is_standard_layout()).then(|| pixels.as_standard_layout().into_owned());
-        let scale = std::iter::once((1.0, 1.0))
-            .chain(
-                coarse
-                    .iter()
-                    .map(|c| (c.dim().1 as f64 / width as f64, c.dim().0 as f64 / height as f64)),
-            )
-            .collect();
-        Ok(Pyramid { base: pixels, base_copy, coarse, scale })
+        Ok(Pyramid { base: pixels, base_copy, coarse })
     }
 
     /// Number of levels, the picture included: ⌊log2 max(width, height)⌋ + 1.
     #[must_use]
     pub fn levels(&self) -> usize {
-        self.coarse.len() + 1
+        self.coarse.levels()
     }
 
     /// Level `k` (0 = the picture), shape (rows, columns, 3); `k` past the last level gives the
     /// last (1×1) level.
     #[must_use]
     pub fn level(&self, k: usize) -> ArrayView3<'_, f32> {
-        match k.min(self.coarse.len()).checked_sub(1) {
+        match k.min(self.coarse.levels.len()).checked_sub(1) {
             None => self.base.view(),
-            Some(i) => self.coarse[i].view(),
+            Some(i) => self.coarse.levels[i].view(),
         }
-    }
-
-    /// Level `k` (clamped) as a flat row-major slice with its (rows, columns).
-    fn flat(&self, k: usize) -> (&[f32], usize, usize) {
-        let lv = match k.min(self.coarse.len()).checked_sub(1) {
-            None => self.base_copy.as_ref().map_or(self.base.view(), |a| a.view()),
-            Some(i) => self.coarse[i].view(),
-        };
-        let (h, w, _) = lv.dim();
-        // Standard layout by construction (coarse levels are fresh arrays, `base_copy` exists
-        // whenever the picture's own layout is not standard).
-        (lv.to_slice().unwrap_or(&[]), h, w)
     }
 
     /// Bilinear value of level `k` at picture coordinates: pixel (column i, row j) of level 0 is
@@ -151,24 +199,13 @@ impl<'a> Pyramid<'a> {
     /// pixels extend outward (clamped coordinates), never extrapolated.
     #[inline]
     fn bilinear(&self, k: usize, x: f64, y: f64) -> [f64; 3] {
-        let (data, h, w) = self.flat(k);
-        let (sx, sy) = self.scale[k.min(self.scale.len() - 1)];
-        let (i0, i1, fx) = axis_pos(x, sx, w);
-        let (j0, j1, fy) = axis_pos(y, sy, h);
-        let (r0, r1) = (j0 * w * 3, j1 * w * 3);
-        let (a, b, c, d) = (r0 + i0 * 3, r0 + i1 * 3, r1 + i0 * 3, r1 + i1 * 3);
-        let (Some(pa), Some(pb), Some(pc), Some(pd)) =
-            (data.get(a..a + 3), data.get(b..b + 3), data.get(c..c + 3), data.get(d..d + 3))
-        else {
-            return [0.0; 3];
-        };
-        let mut out = [0.0f64; 3];
-        for (ch, o) in out.iter_mut().enumerate() {
-            let top = (1.0 - fx) * finite_or_zero(pa[ch]) + fx * finite_or_zero(pb[ch]);
-            let bot = (1.0 - fx) * finite_or_zero(pc[ch]) + fx * finite_or_zero(pd[ch]);
-            *o = (1.0 - fy) * top + fy * bot;
+        if k.min(self.coarse.levels.len()) > 0 {
+            return self.coarse.bilinear(k, x, y);
         }
-        out
+        let lv = self.base_copy.as_ref().map_or(self.base.view(), |a| a.view());
+        let (h, w, _) = lv.dim();
+        // Standard layout: `base_copy` exists whenever the picture's own layout is not.
+        bilinear_in(lv.to_slice().unwrap_or(&[]), w, h, (1.0, 1.0), x, y)
     }
 
     /// Trilinear sample: bilinear at picture coordinates (x, y) (column, row of level 0, pixel
@@ -188,6 +225,29 @@ impl<'a> Pyramid<'a> {
         let b = self.bilinear(k0 + 1, x, y);
         [0, 1, 2].map(|c| to_f32((1.0 - t) * a[c] + t * b[c]))
     }
+}
+
+/// Bilinear value of a level stored row-major in `data` (`w`×`h`×3), `scale` its size over the
+/// picture's, at picture coordinates (x, y).
+#[inline]
+fn bilinear_in(data: &[f32], w: usize, h: usize, scale: (f64, f64), x: f64, y: f64) -> [f64; 3] {
+    let (sx, sy) = scale;
+    let (i0, i1, fx) = axis_pos(x, sx, w);
+    let (j0, j1, fy) = axis_pos(y, sy, h);
+    let (r0, r1) = (j0 * w * 3, j1 * w * 3);
+    let (a, b, c, d) = (r0 + i0 * 3, r0 + i1 * 3, r1 + i0 * 3, r1 + i1 * 3);
+    let (Some(pa), Some(pb), Some(pc), Some(pd)) =
+        (data.get(a..a + 3), data.get(b..b + 3), data.get(c..c + 3), data.get(d..d + 3))
+    else {
+        return [0.0; 3];
+    };
+    let mut out = [0.0f64; 3];
+    for (ch, o) in out.iter_mut().enumerate() {
+        let top = (1.0 - fx) * finite_or_zero(pa[ch]) + fx * finite_or_zero(pb[ch]);
+        let bot = (1.0 - fx) * finite_or_zero(pc[ch]) + fx * finite_or_zero(pd[ch]);
+        *o = (1.0 - fy) * top + fy * bot;
+    }
+    out
 }
 
 /// Position on one axis of a level with `n` samples, `scale` = n over the picture's pixels on

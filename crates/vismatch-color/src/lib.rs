@@ -85,7 +85,7 @@ mod scotopic;
 
 pub use error::ColorError;
 pub use matrix::{invert, mul_vec, rgb_to_xyz, xyz_to_rgb, Chromaticities, Mat3};
-pub use mesopic::{apply_mesopic, color_fraction, Mesopic, RampOn};
+pub use mesopic::{apply_mesopic, color_fraction, Mesopic, MesopicPass, MesopicRow, RampOn};
 pub use scotopic::{
     scotopic_from_rgb_pcond, scotopic_from_xyz, ScotopicModel, BOTTOM_MESOPIC,
     EQUAL_ENERGY_SCOTOPIC_RATIO, PCOND_BOTTOM_MESOPIC, PCOND_SCOTOPIC_WEIGHTS, PCOND_TOP_MESOPIC,

@@ -2,7 +2,7 @@
 //! top to the bottom of the mesopic range.
 
 use ndarray::parallel::prelude::*;
-use ndarray::{Array3, ArrayViewMut2, Axis};
+use ndarray::{Array3, Axis};
 
 use crate::matrix::Mat3;
 use crate::scotopic::{
@@ -134,7 +134,7 @@ impl Grid<'_> {
 ///   for [`RampOn::Pixel`].
 ///
 /// Pixels with t ≥ 1 are left untouched, bit for bit. A pixel that is processed comes out
-/// finite: non-finite channels count as 0.
+/// finite: non-finite channels count as 0. [`MesopicPass`] is the same one pixel at a time.
 pub fn apply_mesopic(
     pixels: &mut Array3<f32>,
     lum_coef: [f64; 3],
@@ -142,31 +142,22 @@ pub fn apply_mesopic(
     la: Option<(&[f64], usize, usize)>,
     m: &Mesopic,
 ) -> Result<(), ColorError> {
-    m.validate()?;
     let channels = pixels.len_of(Axis(2));
+    let (h, w) = (pixels.len_of(Axis(0)), pixels.len_of(Axis(1)));
+    let pass = MesopicPass::new(lum_coef, rgb_to_xyz, la, m, w, h)?;
     if channels != 3 {
         return Err(ColorError::InvalidChannels { channels });
     }
-    if !lum_coef.iter().all(|c| c.is_finite()) {
-        return Err(ColorError::InvalidLuminanceCoefficients { coef: lum_coef });
-    }
-    if !rgb_to_xyz.iter().flatten().all(|v| v.is_finite()) {
-        return Err(ColorError::InvalidMatrix { matrix: *rgb_to_xyz });
-    }
-    let norm = m.scotopic.white_norm(rgb_to_xyz);
-    if !(norm > 0.0 && norm.is_finite()) {
-        return Err(ColorError::DegenerateWhite { scotopic: norm });
-    }
-    let grid = match m.ramp_on {
-        RampOn::Pixel => None,
-        RampOn::Adaptation => Some(check_grid(la.ok_or(ColorError::MissingAdaptation)?)?),
-    };
-    let (h, w) = (pixels.len_of(Axis(0)), pixels.len_of(Axis(1)));
     if h == 0 || w == 0 {
         return Ok(());
     }
-    let pass = Pass { lum_coef, rgb_to_xyz, norm, m, grid, w, h };
-    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, row)| pass.row(y, row));
+    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each(|(y, mut row)| {
+        let r = pass.row(y);
+        for (x, mut px) in row.axis_iter_mut(Axis(0)).enumerate() {
+            let v = pass.pixel(r, x, [px[0], px[1], px[2]]);
+            px.iter_mut().zip(v).for_each(|(p, v)| *p = v);
+        }
+    });
     Ok(())
 }
 
@@ -182,39 +173,100 @@ fn check_grid((la, w, h): (&[f64], usize, usize)) -> Result<Grid<'_>, ColorError
     Ok(Grid { la, w, h })
 }
 
-/// Everything one row needs, shared by all rows.
-struct Pass<'a> {
+/// [`apply_mesopic`] one pixel at a time, for passes that do more per pixel (the pipeline
+/// applies it inside its map pass) and for measuring the change without a changed copy of the
+/// picture. Checked once by [`MesopicPass::new`]; [`MesopicPass::pixel`] cannot fail.
+#[derive(Clone, Copy)]
+pub struct MesopicPass<'a> {
     lum_coef: [f64; 3],
-    rgb_to_xyz: &'a Mat3,
+    rgb_to_xyz: Mat3,
     norm: f64,
-    m: &'a Mesopic,
+    m: Mesopic,
     grid: Option<Grid<'a>>,
     w: usize,
     h: usize,
 }
 
-impl Pass<'_> {
-    fn row(&self, y: usize, mut row: ArrayViewMut2<'_, f32>) {
-        let ya = self.grid.map(|g| Grid::axis(y, self.h, g.h));
-        for (x, mut px) in row.axis_iter_mut(Axis(0)).enumerate() {
-            let raw = [px[0], px[1], px[2]];
-            let l = match (self.grid, ya) {
-                (Some(g), Some(ya)) => g.at(ya, Grid::axis(x, self.w, g.w)),
-                _ => {
-                    let c = self.lum_coef;
-                    c[0] * f64::from(raw[0]) + c[1] * f64::from(raw[1]) + c[2] * f64::from(raw[2])
-                }
-            };
-            let t = color_fraction(l, self.m.bottom, self.m.top);
-            if t >= 1.0 {
-                continue;
-            }
-            let rgb = raw.map(|v| if v.is_finite() { f64::from(v) } else { 0.0 });
-            let grey = self.m.scotopic.scotopic(rgb, self.rgb_to_xyz) / self.norm;
-            for (out, c) in px.iter_mut().zip(rgb) {
-                *out = if t <= 0.0 { to_f32(grey) } else { to_f32(t * c + (1.0 - t) * grey) };
-            }
+impl std::fmt::Debug for MesopicPass<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MesopicPass")
+            .field("mesopic", &self.m)
+            .field("width", &self.w)
+            .field("height", &self.h)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The interpolation row of one picture row of a [`MesopicPass`] ([`MesopicPass::row`]).
+#[derive(Clone, Copy, Debug)]
+pub struct MesopicRow {
+    ya: Option<(usize, usize, f64)>,
+}
+
+impl<'a> MesopicPass<'a> {
+    /// The pass for a `width` × `height` picture, with [`apply_mesopic`]'s arguments.
+    ///
+    /// # Errors
+    /// As [`apply_mesopic`] (all but the channel count, which a pixel at a time cannot have
+    /// wrong).
+    pub fn new(
+        lum_coef: [f64; 3],
+        rgb_to_xyz: &Mat3,
+        la: Option<(&'a [f64], usize, usize)>,
+        m: &Mesopic,
+        width: usize,
+        height: usize,
+    ) -> Result<Self, ColorError> {
+        m.validate()?;
+        if !lum_coef.iter().all(|c| c.is_finite()) {
+            return Err(ColorError::InvalidLuminanceCoefficients { coef: lum_coef });
         }
+        if !rgb_to_xyz.iter().flatten().all(|v| v.is_finite()) {
+            return Err(ColorError::InvalidMatrix { matrix: *rgb_to_xyz });
+        }
+        let norm = m.scotopic.white_norm(rgb_to_xyz);
+        if !(norm > 0.0 && norm.is_finite()) {
+            return Err(ColorError::DegenerateWhite { scotopic: norm });
+        }
+        let grid = match m.ramp_on {
+            RampOn::Pixel => None,
+            RampOn::Adaptation => Some(check_grid(la.ok_or(ColorError::MissingAdaptation)?)?),
+        };
+        Ok(MesopicPass {
+            lum_coef,
+            rgb_to_xyz: *rgb_to_xyz,
+            norm,
+            m: *m,
+            grid,
+            w: width,
+            h: height,
+        })
+    }
+
+    /// What [`MesopicPass::pixel`] needs of picture row `y` (computed once per row).
+    #[must_use]
+    pub fn row(&self, y: usize) -> MesopicRow {
+        MesopicRow { ya: self.grid.map(|g| Grid::axis(y, self.h, g.h)) }
+    }
+
+    /// Pixel `x` of `row`, of raw colour `raw`, after the colour loss.
+    #[inline]
+    #[must_use]
+    pub fn pixel(&self, row: MesopicRow, x: usize, raw: [f32; 3]) -> [f32; 3] {
+        let l = match (self.grid, row.ya) {
+            (Some(g), Some(ya)) => g.at(ya, Grid::axis(x, self.w, g.w)),
+            _ => {
+                let c = self.lum_coef;
+                c[0] * f64::from(raw[0]) + c[1] * f64::from(raw[1]) + c[2] * f64::from(raw[2])
+            }
+        };
+        let t = color_fraction(l, self.m.bottom, self.m.top);
+        if t >= 1.0 {
+            return raw;
+        }
+        let rgb = raw.map(|v| if v.is_finite() { f64::from(v) } else { 0.0 });
+        let grey = self.m.scotopic.scotopic(rgb, &self.rgb_to_xyz) / self.norm;
+        rgb.map(|c| if t <= 0.0 { to_f32(grey) } else { to_f32(t * c + (1.0 - t) * grey) })
     }
 }
 

@@ -1,6 +1,6 @@
 //! Adding the veil to the full-resolution picture (eq 11).
 
-use ndarray::{Array3, ArrayViewMut2, Axis};
+use ndarray::{Array3, Axis};
 use rayon::prelude::*;
 
 use crate::sum::to_f32;
@@ -97,59 +97,108 @@ pub fn apply_to_picture_with(
     params: &VeilParams,
     edges: VeilEdges,
 ) -> Result<(), GlareError> {
-    params.validate()?;
-    if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(veil.len()) {
-        return Err(GlareError::GridMismatch { fw, fh, samples: veil.len() });
-    }
     let (rows, cols, channels) = pixels.dim();
+    let field = VeilField::new(veil, fw, fh, rows, cols, params, edges)?;
     if channels != 3 {
         return Err(GlareError::ChannelCount { channels });
     }
-    let columns: Vec<Tap> = (0..cols).map(|x| Tap::with_edges(x, cols, fw, edges)).collect();
-    let direct = params.direct_fraction;
     // One blended veil row per worker, reused from row to row.
     pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each_init(
-        || vec![[0.0f64; 3]; fw],
-        |line, (y, row)| {
-            add_row(row, Tap::with_edges(y, rows, fh, edges), &columns, veil, line, direct);
+        || field.line(),
+        |line, (y, mut row)| {
+            field.blend_row(y, line);
+            match row.as_slice_mut() {
+                Some(flat) => {
+                    for (x, px) in flat.chunks_exact_mut(3).enumerate() {
+                        let v = field.add(line, x, [px[0], px[1], px[2]]);
+                        px.copy_from_slice(&v);
+                    }
+                }
+                None => {
+                    for (x, mut px) in row.axis_iter_mut(Axis(0)).enumerate() {
+                        let v = field.add(line, x, [px[0], px[1], px[2]]);
+                        px.iter_mut().zip(v).for_each(|(p, v)| *p = v);
+                    }
+                }
+            }
         },
     );
     Ok(())
 }
 
-/// One picture row of [`apply_to_picture`]: the two neighbouring veil rows are blended once
-/// into `line` (fw samples), then each pixel blends its two neighbours in `line`.
-fn add_row(
-    mut row: ArrayViewMut2<'_, f32>,
-    ty: Tap,
-    columns: &[Tap],
-    veil: &[[f32; 3]],
-    line: &mut [[f64; 3]],
+/// Eq 11 for one pixel at a time, for passes that do more per pixel than add the veil (the
+/// pipeline adds it inside its map pass instead of writing the veiled picture first).
+/// [`apply_to_picture_with`] is this applied to every pixel, so both give the same bits.
+///
+/// Per row, [`VeilField::blend_row`] blends the two neighbouring foveal veil rows once into a
+/// line of `fw` samples (f64); per pixel, [`VeilField::add`] blends the line's two
+/// neighbours and returns direct_fraction · pixel + Lv.
+#[derive(Debug, Clone)]
+pub struct VeilField<'a> {
+    veil: &'a [[f32; 3]],
+    fw: usize,
+    fh: usize,
+    rows: usize,
+    columns: Vec<Tap>,
     direct: f64,
-) {
-    let fw = line.len();
-    let (top, bottom) = (&veil[ty.lo * fw..][..fw], &veil[ty.hi * fw..][..fw]);
-    for ((l, t), b) in line.iter_mut().zip(top).zip(bottom) {
-        for c in 0..3 {
-            l[c] = (1.0 - ty.t) * f64::from(t[c]) + ty.t * f64::from(b[c]);
+    edges: VeilEdges,
+}
+
+impl<'a> VeilField<'a> {
+    /// The field of the `fw` × `fh` foveal `veil` (as [`apply_to_picture`] takes it) over a
+    /// picture of `rows` × `cols` pixels.
+    ///
+    /// # Errors
+    /// [`GlareError::InvalidFraction`] for bad `params`, [`GlareError::GridMismatch`] when
+    /// `fw`·`fh` ≠ `veil.len()` or either is 0.
+    pub fn new(
+        veil: &'a [[f32; 3]],
+        fw: usize,
+        fh: usize,
+        rows: usize,
+        cols: usize,
+        params: &VeilParams,
+        edges: VeilEdges,
+    ) -> Result<Self, GlareError> {
+        params.validate()?;
+        if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(veil.len()) {
+            return Err(GlareError::GridMismatch { fw, fh, samples: veil.len() });
         }
+        let columns = (0..cols).map(|x| Tap::with_edges(x, cols, fw, edges)).collect();
+        Ok(Self { veil, fw, fh, rows, columns, direct: params.direct_fraction, edges })
     }
-    let add = |px: &mut [f32], tx: &Tap| {
-        let (a, b) = (line[tx.lo], line[tx.hi]);
-        for c in 0..3 {
-            let lv = (1.0 - tx.t) * a[c] + tx.t * b[c];
-            px[c] = to_f32(direct * f64::from(px[c]) + lv);
-        }
-    };
-    match row.as_slice_mut() {
-        Some(flat) => flat.chunks_exact_mut(3).zip(columns).for_each(|(px, tx)| add(px, tx)),
-        None => {
-            for (mut px, tx) in row.axis_iter_mut(Axis(0)).zip(columns) {
-                let mut v = [px[0], px[1], px[2]];
-                add(&mut v, tx);
-                px.iter_mut().zip(v).for_each(|(p, v)| *p = v);
+
+    /// A line buffer for [`VeilField::blend_row`] (one per worker, not per pixel).
+    #[must_use]
+    pub fn line(&self) -> Vec<[f64; 3]> {
+        vec![[0.0; 3]; self.fw]
+    }
+
+    /// Blends the two foveal veil rows around picture row `y` into `line` (`fw` long).
+    pub fn blend_row(&self, y: usize, line: &mut [[f64; 3]]) {
+        let ty = Tap::with_edges(y, self.rows, self.fh, self.edges);
+        let fw = self.fw;
+        let (top, bottom) = (&self.veil[ty.lo * fw..][..fw], &self.veil[ty.hi * fw..][..fw]);
+        for ((l, t), b) in line.iter_mut().zip(top).zip(bottom) {
+            for c in 0..3 {
+                l[c] = (1.0 - ty.t) * f64::from(t[c]) + ty.t * f64::from(b[c]);
             }
         }
+    }
+
+    /// Pixel `x` of the row blended into `line`, veiled (eq 11): direct · `px` + Lv(x).
+    /// Non-finite channels stay non-finite; finite input gives finite output.
+    #[inline]
+    #[must_use]
+    pub fn add(&self, line: &[[f64; 3]], x: usize, px: [f32; 3]) -> [f32; 3] {
+        let tx = self.columns[x];
+        let (a, b) = (line[tx.lo], line[tx.hi]);
+        let mut out = [0.0f32; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let lv = (1.0 - tx.t) * a[c] + tx.t * b[c];
+            *o = to_f32(self.direct * f64::from(px[c]) + lv);
+        }
+        out
     }
 }
 

@@ -106,55 +106,93 @@ pub(crate) struct CellStats {
     sat: Vec<f64>,
 }
 
-/// One pass over the picture for [`CellStats`]; `lum` is the per-pixel luminance and `to_srgb`
-/// the matrix to linear sRGB, `k` the luminance of raw white.
-pub(crate) fn cell_stats(
+/// What [`luminances_with_cells`] needs to gather [`CellStats`]: the foveal grid, the matrix to
+/// linear sRGB and `k`, the luminance of raw white.
+pub(crate) struct CellGrid {
+    pub(crate) fw: usize,
+    pub(crate) fh: usize,
+    pub(crate) to_srgb: [[f64; 3]; 3],
+    pub(crate) k: f64,
+}
+
+/// The per-pixel luminance ([`crate::census::luminances`]) and, in the same pass over the
+/// picture, the [`CellStats`] of `grid`: the veil decision's statistics cost no pass of their
+/// own. Cells are bands of whole rows (a pixel belongs to the cell its centre falls in), each
+/// band computed by one thread, so the result does not depend on the thread count.
+pub(crate) fn luminances_with_cells(
     pixels: &Array3<f32>,
-    lum: &[f32],
-    fw: usize,
-    fh: usize,
-    to_srgb: &[[f64; 3]; 3],
-    k: f64,
-) -> CellStats {
+    coef: [f64; 3],
+    grid: &CellGrid,
+) -> (Vec<f32>, CellStats) {
     let (h, w, _) = pixels.dim();
+    let (fw, fh) = (grid.fw, grid.fh);
+    let c = crate::census::coef_f32(coef);
     let cell_of = |p: usize, n: usize, g: usize| -> usize {
         crate::num::floor_index((p as f64 + 0.5) * g as f64 / n as f64).min(g - 1)
     };
     let cols: Vec<usize> = (0..w).map(|x| cell_of(x, w, fw)).collect();
-    let rows: Vec<(f64, f64, f64)> = (0..fh * fw).map(|_| (f64::INFINITY, 0.0, 1.0)).collect();
-    let bands: Vec<Vec<(f64, f64, f64)>> = (0..fh)
+    let mut lum = vec![0.0f32; h * w];
+    let std = pixels.as_standard_layout();
+    let data = std.as_slice().unwrap_or(&[]);
+    // Each band's rows, its slice of `lum` and of the pixels (cell_of is monotonic in y).
+    let mut bands: Vec<(std::ops::Range<usize>, &mut [f32])> = Vec::new();
+    let mut rest: &mut [f32] = &mut lum;
+    let mut y0 = 0;
+    for cy in 0..fh {
+        let mut y1 = y0;
+        while y1 < h && cell_of(y1, h, fh) == cy {
+            y1 += 1;
+        }
+        let (band, tail) = std::mem::take(&mut rest).split_at_mut((y1 - y0) * w);
+        bands.push((y0..y1, band));
+        rest = tail;
+        y0 = y1;
+    }
+    let flat: Vec<(f64, f64, f64)> = bands
         .into_par_iter()
-        .map(|cy| {
-            let mut acc = rows[cy * fw..(cy + 1) * fw].to_vec();
-            for y in (0..h).filter(|&y| cell_of(y, h, fh) == cy) {
-                let row = pixels.index_axis(Axis(0), y);
-                for (x, px) in row.outer_iter().enumerate() {
-                    let l = f64::from(lum[y * w + x]);
-                    let a = &mut acc[cols[x]];
-                    a.0 = a.0.min(l);
-                    a.1 = a.1.max(l);
-                    if l > 0.0 {
-                        let rgb = [px[0], px[1], px[2]].map(|v| f64::from(v.max(0.0)));
-                        let top = to_srgb
-                            .iter()
-                            .map(|r| r[0] * rgb[0] + r[1] * rgb[1] + r[2] * rgb[2])
-                            .fold(0.0f64, f64::max);
-                        let s = top * k / l;
-                        if s.is_finite() {
-                            a.2 = a.2.max(s);
-                        }
-                    }
+        .flat_map_iter(|(ys, band)| {
+            let mut acc = vec![(f64::INFINITY, 0.0f64, 1.0f64); fw];
+            for (y, lrow) in ys.zip(band.chunks_exact_mut(w.max(1))) {
+                let row = &data[y * w * 3..(y + 1) * w * 3];
+                for ((l_out, px), &cx) in lrow.iter_mut().zip(row.chunks_exact(3)).zip(&cols) {
+                    let px = [px[0], px[1], px[2]];
+                    let l32 = crate::census::pixel_luminance(px, c);
+                    *l_out = l32;
+                    cell_add(&mut acc[cx], px, f64::from(l32), grid);
                 }
             }
             acc
         })
         .collect();
-    let flat: Vec<(f64, f64, f64)> = bands.into_iter().flatten().collect();
-    CellStats {
+    let stats = CellStats {
         // A cell no pixel falls in (a grid larger than a tiny picture) keeps min > max.
         min: flat.iter().map(|c| c.0).collect(),
         max: flat.iter().map(|c| c.1).collect(),
         sat: flat.iter().map(|c| c.2).collect(),
+    };
+    (lum, stats)
+}
+
+/// One pixel of [`luminances_with_cells`] into its cell's (min, max, saturation).
+#[inline]
+fn cell_add(a: &mut (f64, f64, f64), px: [f32; 3], l: f64, grid: &CellGrid) {
+    a.0 = a.0.min(l);
+    a.1 = a.1.max(l);
+    if l > 0.0 {
+        let rgb = px.map(|v| f64::from(v.max(0.0)));
+        let m = &grid.to_srgb;
+        let top = (0..3)
+            .map(|i| m[i][0] * rgb[0] + m[i][1] * rgb[1] + m[i][2] * rgb[2])
+            .fold(0.0f64, f64::max);
+        // Most pixels cannot raise the cell's saturation: skip the division for them. The
+        // margin covers the rounding of the product, so the maximum is that of the quotients.
+        let num = top * grid.k;
+        if num >= a.2 * l * (1.0 - 1e-9) {
+            let s = num / l;
+            if s.is_finite() {
+                a.2 = a.2.max(s);
+            }
+        }
     }
 }
 
@@ -322,38 +360,46 @@ pub(crate) const MEASURE_ROW_STRIDE: usize = 4;
 
 /// Compare `before` and `after` through the output path `m`: first on every
 /// [`MEASURE_ROW_STRIDE`]th row, then, unless that already shows a visible change, on all.
-/// Returns the change and whether it comes from the sampled rows only.
-pub(crate) fn measure(
+/// `after(x, y, px)` is the effect's output at column `x` of row `y` whose input is `px`, so
+/// the changed picture need not exist as a whole. Returns the change and whether it comes from
+/// the sampled rows only.
+pub(crate) fn measure<F>(
     before: &Array3<f32>,
-    after: &Array3<f32>,
+    after: F,
     m: &PixelMap<'_>,
     c: [f32; 3],
-) -> (Change, bool) {
-    let quick = measure_rows(before, after, m, c, MEASURE_ROW_STRIDE);
+) -> (Change, bool)
+where
+    F: Fn(usize, usize, [f32; 3]) -> [f32; 3] + Sync,
+{
+    let quick = measure_rows(before, &after, m, c, MEASURE_ROW_STRIDE);
     if quick.max_codes > VISIBLE_STEP_CODES {
         return (quick, true);
     }
-    (measure_rows(before, after, m, c, 1), false)
+    (measure_rows(before, &after, m, c, 1), false)
 }
 
 /// [`measure`] over every `stride`th row; counts scaled to the whole picture.
-fn measure_rows(
+fn measure_rows<F>(
     before: &Array3<f32>,
-    after: &Array3<f32>,
+    after: &F,
     m: &PixelMap<'_>,
     c: [f32; 3],
     stride: usize,
-) -> Change {
+) -> Change
+where
+    F: Fn(usize, usize, [f32; 3]) -> [f32; 3] + Sync,
+{
     let rows: Vec<(f64, usize, usize, f64)> = before
         .axis_iter(Axis(0))
         .into_par_iter()
-        .zip(after.axis_iter(Axis(0)).into_par_iter())
         .enumerate()
         .filter(|(y, _)| y % stride == 0)
-        .map(|(_, (b, a))| {
+        .map(|(y, b)| {
             let mut acc = (0.0f64, 0usize, 0usize, 0.0f64);
-            for (pb, pa) in b.outer_iter().zip(a.outer_iter()) {
-                let (pb, pa) = ([pb[0], pb[1], pb[2]], [pa[0], pa[1], pa[2]]);
+            for (x, pb) in b.outer_iter().enumerate() {
+                let pb = [pb[0], pb[1], pb[2]];
+                let pa = after(x, y, pb);
                 if pb.map(f32::to_bits) == pa.map(f32::to_bits) {
                     continue;
                 }
@@ -420,24 +466,28 @@ mod tests {
         f(&m);
     }
 
+    fn px(a: &Array3<f32>, x: usize, y: usize) -> [f32; 3] {
+        [a[[y, x, 0]], a[[y, x, 1]], a[[y, x, 2]]]
+    }
+
     #[test]
     fn measure_sees_only_changed_pixels_and_samples_only_to_apply() {
         with_probe(|m| {
             let c = [0.265 * 179.0f32, 0.670 * 179.0, 0.065 * 179.0];
             let before = Array3::<f32>::from_elem((8, 8, 3), 0.1);
-            let (same, sampled) = measure(&before, &before, m, c);
+            let (same, sampled) = measure(&before, |_, _, p| p, m, c);
             assert_eq!((same.touched, same.over, same.max_codes), (0, 0, 0.0), "no change");
             assert!(!sampled, "a skip rests on every row");
             // A faint change on row 5 (not a sampled row): found by the full pass.
             let mut faint = before.clone();
             faint[[5, 3, 1]] = 0.1001;
-            let (ch, sampled) = measure(&before, &faint, m, c);
+            let (ch, sampled) = measure(&before, |x, y, _| px(&faint, x, y), m, c);
             assert!(!sampled && ch.touched == 1 && ch.over == 0, "one faint pixel: {}", ch.touched);
             assert!(ch.max_codes > 0.0 && ch.max_codes < VISIBLE_STEP_CODES, "{}", ch.max_codes);
             // A plain change on row 4 (sampled): decided from the sampled rows.
             let mut plain = before.clone();
             plain[[4, 2, 0]] = 0.2;
-            let (ch, sampled) = measure(&before, &plain, m, c);
+            let (ch, sampled) = measure(&before, |x, y, _| px(&plain, x, y), m, c);
             assert!(sampled && ch.max_codes > 10.0, "visible: {} {sampled}", ch.max_codes);
         });
     }

@@ -125,18 +125,25 @@ pub struct LuminanceStats {
 
 /// Per-pixel luminance (`coef` · rgb, clamped at 0), row-major.
 pub fn luminances(pixels: ArrayView3<f32>, coef: [f64; 3]) -> Vec<f32> {
-    let (c0, c1, c2) = (to_f32(coef[0]), to_f32(coef[1]), to_f32(coef[2]));
+    let c = coef_f32(coef);
     let w = pixels.dim().1;
     let mut out = vec![0.0f32; pixels.dim().0 * w];
     if w == 0 {
         return out;
     }
-    out.par_chunks_mut(w).zip(pixels.axis_iter(Axis(0)).into_par_iter()).for_each(|(o, row)| {
-        for (l, px) in o.iter_mut().zip(row.outer_iter()) {
-            *l = pixel_luminance([px[0], px[1], px[2]], [c0, c1, c2]);
+    let std = pixels.as_standard_layout();
+    let data = std.as_slice().unwrap_or(&[]);
+    out.par_chunks_mut(w).zip(data.par_chunks(3 * w)).for_each(|(o, row)| {
+        for (l, px) in o.iter_mut().zip(row.chunks_exact(3)) {
+            *l = pixel_luminance([px[0], px[1], px[2]], c);
         }
     });
     out
+}
+
+/// The luminance coefficients as the per-pixel luminance uses them.
+pub(crate) fn coef_f32(coef: [f64; 3]) -> [f32; 3] {
+    coef.map(to_f32)
 }
 
 /// One pixel's luminance as [`luminances`] computes it (`c` the coefficients as f32): never
@@ -151,25 +158,92 @@ pub(crate) fn pixel_luminance(px: [f32; 3], c: [f32; 3]) -> f32 {
     }
 }
 
-/// Order statistics of a luminance buffer (reorders it). Percentiles are the
-/// nearest-rank values, so they are luminances that occur in the picture.
-pub fn stats(lum: &mut [f32]) -> LuminanceStats {
+/// Order statistics of a luminance buffer. Percentiles are the nearest-rank values, so they
+/// are luminances that occur in the picture: the value of rank k in [`f32::total_cmp`] order.
+///
+/// Found by a two-level radix select instead of sorting: a first pass counts the values by the
+/// top 16 bits of their order key, which gives the bucket holding each wanted rank; a second
+/// counts, within those buckets only, by the low 16 bits, which gives the value itself. Two
+/// parallel passes, no copy of the buffer, and exactly the value a sort would put at that rank.
+pub fn stats(lum: &[f32]) -> LuminanceStats {
     if lum.is_empty() {
         return LuminanceStats::default();
     }
     let n = lum.len();
     let rank = |q: f64| -> usize { floor_index((q * n as f64).ceil()).clamp(1, n) - 1 };
-    let mut pick = |k: usize| -> f64 {
-        let (_, v, _) = lum.select_nth_unstable_by(k, f32::total_cmp);
-        f64::from(*v)
-    };
-    // Select from the top down so each call partitions a smaller range next.
-    let max = pick(n - 1);
-    let p95 = pick(rank(0.95));
-    let median = pick(rank(0.5));
-    let p05 = pick(rank(0.05));
-    let min = pick(0);
+    let ranks = [0, rank(0.05), rank(0.5), rank(0.95), n - 1];
+    let [min, p05, median, p95, max] = select_ranks(lum, ranks).map(f64::from);
     LuminanceStats { min, p05, median, p95, max }
+}
+
+/// The key whose unsigned order is [`f32::total_cmp`]'s order.
+#[inline]
+fn order_key(v: f32) -> u32 {
+    let b = v.to_bits();
+    if b >> 31 == 1 {
+        !b
+    } else {
+        b | 0x8000_0000
+    }
+}
+
+fn key_value(k: u32) -> f32 {
+    f32::from_bits(if k >> 31 == 1 { k & 0x7fff_ffff } else { !k })
+}
+
+/// Values per rayon task of the counting passes.
+const COUNT_CHUNK: usize = 1 << 20;
+
+/// The values of `lum` at each of `ranks` (each < `lum.len()`) in total order.
+fn select_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
+    const B: usize = 1 << 16;
+    let count = |pick: &(dyn Fn(u32) -> Option<usize> + Sync), buckets: usize| -> Vec<u64> {
+        lum.par_chunks(COUNT_CHUNK)
+            .map(|chunk| {
+                let mut h = vec![0u64; buckets];
+                for &v in chunk {
+                    if let Some(i) = pick(order_key(v)) {
+                        h[i] += 1;
+                    }
+                }
+                h
+            })
+            .reduce(
+                || vec![0u64; buckets],
+                |mut a, b| {
+                    a.iter_mut().zip(&b).for_each(|(x, y)| *x += y);
+                    a
+                },
+            )
+    };
+    // The bucket (and the rank within it) of rank r in a histogram.
+    let locate = |h: &[u64], r: usize| -> (usize, usize) {
+        let mut left = r as u64;
+        for (i, &c) in h.iter().enumerate() {
+            if left < c {
+                return (i, usize::try_from(left).unwrap_or(0));
+            }
+            left -= c;
+        }
+        (h.len() - 1, 0)
+    };
+    let high = count(&|k| Some((k >> 16) as usize), B);
+    let first = ranks.map(|r| locate(&high, r));
+    // Second level: the low 16 bits, one histogram per distinct high bucket.
+    let mut wanted: Vec<usize> = first.iter().map(|f| f.0).collect();
+    wanted.sort_unstable();
+    wanted.dedup();
+    let slot = |hi: usize| wanted.iter().position(|&w| w == hi);
+    let low = count(
+        &|k| slot((k >> 16) as usize).map(|s| s * B + (k & 0xffff) as usize),
+        wanted.len() * B,
+    );
+    first.map(|(hi, r)| {
+        let s = slot(hi).unwrap_or(0);
+        let (lo, _) = locate(&low[s * B..(s + 1) * B], r);
+        // Both below 2¹⁶: the key fits.
+        key_value(u32::try_from((hi << 16) | lo).unwrap_or(u32::MAX))
+    })
 }
 
 #[cfg(test)]
@@ -199,8 +273,38 @@ mod tests {
     fn nearest_rank_percentiles() {
         let mut v: Vec<f32> = (1..=100).map(|i| i as f32).collect();
         v.reverse();
-        let s = stats(&mut v);
+        let s = stats(&v);
         assert_eq!((s.min, s.p05, s.median, s.p95, s.max), (1.0, 5.0, 50.0, 95.0, 100.0), "ranks");
-        assert_eq!(stats(&mut []), LuminanceStats::default(), "empty");
+        assert_eq!(stats(&[]), LuminanceStats::default(), "empty");
+    }
+
+    #[test]
+    fn radix_select_matches_a_sort() {
+        // Seeded values over many octaves, with repeats, zeros, -0.0 and a subnormal, in
+        // several chunks of the counting pass.
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut v: Vec<f32> = (0..COUNT_CHUNK * 2 + 12_345)
+            .map(|i| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                match i % 97 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 => 1.0e-40,
+                    3 => 42.0,
+                    _ => to_f32(((x >> 11) as f64 / (1u64 << 53) as f64 * 40.0 - 20.0).exp2()),
+                }
+            })
+            .collect();
+        let s = stats(&v);
+        v.sort_unstable_by(f32::total_cmp);
+        let n = v.len();
+        let at = |q: f64| f64::from(v[floor_index((q * n as f64).ceil()).clamp(1, n) - 1]);
+        let want = (f64::from(v[0]), at(0.05), at(0.5), at(0.95), f64::from(v[n - 1]));
+        assert_eq!((s.min, s.p05, s.median, s.p95, s.max), want, "as sorted");
+        assert!(s.min.to_bits() == (-0.0f64).to_bits(), "-0.0 sorts first: {}", s.min);
+        let same = vec![3.5f32; 1000];
+        assert_eq!(stats(&same).median, 3.5, "one value");
     }
 }

@@ -78,10 +78,10 @@ pub struct FovealImage {
     /// Luminance of each cell, cd/m², row-major.
     pub luminance: Vec<f64>,
     /// Unit view direction of each cell's centre; `None` outside the
-    /// projection's image (fisheye corners).
+    /// projection's image (fisheye corners). (The cells' solid angles, which nothing in the
+    /// operator weighs by, are [`sample_geometry`]'s: four times the directions and eight
+    /// spherical triangles per cell, most of this stage's time on a fisheye grid.)
     pub direction: Vec<Option<DVec3>>,
-    /// Solid angle of each cell's visible part, steradians.
-    pub solid_angle: Vec<f64>,
 }
 
 /// For one output cell of a 1-D area-weighted box filter, the input indices
@@ -239,15 +239,8 @@ impl FovealImage {
                 rgb
             }
         };
-        let (direction, solid_angle) = sample_geometry(view, fw, fh);
-        let mut f = FovealImage {
-            width: fw,
-            height: fh,
-            rgb,
-            luminance: Vec::new(),
-            direction,
-            solid_angle,
-        };
+        let direction = sample_directions(view, fw, fh);
+        let mut f = FovealImage { width: fw, height: fh, rgb, luminance: Vec::new(), direction };
         f.luminance = f.colors().into_iter().map(|c| cell_luminance(lum_coef, c)).collect();
         f
     }
@@ -283,6 +276,21 @@ fn cell_luminance(lum_coef: [f64; 3], c: [f32; 3]) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Centre directions of a `fw`×`fh` grid over `view`, row-major from the top row: the same
+/// values as [`sample_geometry`]'s (each centre computed from the same quotient), without the
+/// solid angles.
+pub fn sample_directions(view: &View, fw: usize, fh: usize) -> Vec<Option<DVec3>> {
+    (0..fw * fh)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (k % fw, k / fw);
+            let (x, y) =
+                ((2 * i + 1) as f64 / (2 * fw) as f64, (2 * j + 1) as f64 / (2 * fh) as f64);
+            view.direction(x, 1.0 - y)
+        })
+        .collect()
 }
 
 /// Centre directions and solid angles of a `fw`×`fh` grid over `view`.
@@ -410,6 +418,18 @@ mod tests {
         assert!(total < sphere, "at most the sphere: {total}");
         assert!(total > 0.97 * sphere, "nearly the sphere: {total}");
         assert!(dirs[0].is_none(), "corner outside the circle");
+        assert_eq!(sample_directions(&v, 90, 90), dirs, "the same centres without the angles");
+        let p = View::resolve(
+            &ViewOptions::parse("-vtv -vh 60 -vv 40").unwrap(),
+            None,
+            None,
+            30,
+            20,
+            1.0,
+        )
+        .unwrap()
+        .unwrap();
+        assert_eq!(sample_directions(&p, 37, 23), sample_geometry(&p, 37, 23).0, "odd sizes");
         assert!(dirs[45 * 90 + 45].is_some(), "centre inside");
     }
 }

@@ -2,7 +2,9 @@
 //! foveal image, histogram, adjustment (or the linear operator), and one
 //! fused per-pixel pass that maps luminance, converts colour and clips gamut.
 
+use crate::analysis;
 use crate::census::{self, Census};
+use crate::config::Effect;
 use crate::config::{Compat, Config, ConfigError, Contrast};
 use crate::display::{self, ColorError, Mat3, IDENTITY};
 use crate::effects::{self, EffectsPlan, SceneFacts};
@@ -14,11 +16,14 @@ use crate::report::{
     ms_since, ContrastReport, DisplayReport, FoveaReport, InputReport, LuminanceReport, Report,
     Timings,
 };
-use crate::stages::{self, EffectRun, TrialTime};
+use crate::stages::{self, EffectRun, Picture, TrialTime};
 use crate::view::{default_view, View, ViewError, ViewOptions, ViewSource};
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
 use std::time::Instant;
+use vismatch_acuity::AcuityBlur;
+use vismatch_color::MesopicPass;
+use vismatch_glare::VeilField;
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
     HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
@@ -194,11 +199,17 @@ pub fn run(
     let scan_order = pic.info.scan_order;
     let has_primaries_line = pic.info.primaries.is_some();
 
-    // Census and repair of bad pixels.
+    // Census and repair of bad pixels; per-pixel luminance, the luminance statistics of the
+    // report and, for the paper mode's `auto` veil, the cell statistics its decision reads,
+    // all in the census pass.
     let t = Instant::now();
     let coef = luminance_coefficients(&pic, config);
     let (view, view_source) = resolve_view(&pic, config)?;
     let mut pixels = pic.pixels;
+    if !pixels.is_standard_layout() {
+        // Every pass below reads rows as flat slices.
+        pixels = pixels.as_standard_layout().into_owned();
+    }
     let census: Census = if opts.strict {
         let c = census::census(pixels.view());
         if !c.is_clean() {
@@ -218,7 +229,20 @@ pub fn run(
             census.nonfinite_pixels, census.negative_pixels
         ));
     }
-    let mut lum = census::luminances(pixels.view(), coef);
+    let rule = match config.compat {
+        Compat::Paper => FoveaRule::Paper,
+        Compat::Pcond => FoveaRule::Pcond,
+    };
+    let fsize = foveal_size_at(&view, w, h, rule, config.fovea_deg);
+    let (lum, cells) = if config.compat == Compat::Paper && config.veil == Effect::Auto {
+        let grid = stages::cell_grid(encoding, src_primaries, coef, fsize)?;
+        let (lum, cells) = analysis::luminances_with_cells(&pixels, coef, &grid);
+        (lum, Some(cells))
+    } else {
+        (census::luminances(pixels.view(), coef), None)
+    };
+    // Statistics describe the picture as read.
+    let stats = census::stats(&lum);
     timings.census = Some(ms_since(t));
     if view_source == ViewSource::Default40 {
         decisions.push(format!(
@@ -229,11 +253,6 @@ pub fn run(
 
     // Foveal image (eq 1).
     let t = Instant::now();
-    let rule = match config.compat {
-        Compat::Paper => FoveaRule::Paper,
-        Compat::Pcond => FoveaRule::Pcond,
-    };
-    let fsize = foveal_size_at(&view, w, h, rule, config.fovea_deg);
     let filter = match config.compat {
         Compat::Paper => FoveaFilter::AreaWeighted,
         Compat::Pcond => FoveaFilter::Pfilt,
@@ -254,7 +273,7 @@ pub fn run(
         Compat::Paper => Vec::new(),
         Compat::Pcond => sampler.draw(&lum, w, h, scan_order, n_points),
     };
-    let mut inputs = HistogramInputs {
+    let inputs = HistogramInputs {
         weights: sample_weights(fovea.width, fovea.height, config.center_weighted),
         points,
         fixation_cells: config
@@ -269,7 +288,21 @@ pub fn run(
     // (pcond's order: `comphist`, then `check2do`); the paper mode decides each
     // by what it would visibly change, just before it would run.
     let prelim = build_histogram(&fovea.luminance, &inputs, &spec)?;
+    let pcond_plan = (config.compat == Compat::Pcond).then(|| {
+        let facts = scene_facts(prelim.as_ref(), &view, w, h, config.compat);
+        effects::plan(config.veil, config.acuity, config.color, &facts)
+    });
+    let pcond_veil = pcond_plan.as_ref().is_some_and(|p| p.veil.applied);
+    let veiled_points = pcond_veil.then(|| {
+        // pcond recomputes its histogram after the veil with fresh point samples of the
+        // picture as read, continuing its random stream (`compveil` → `comphist`): drawn now,
+        // while the luminances as read are at hand.
+        sampler.draw(&lum, w, h, scan_order, n_points)
+    });
+    // Nothing further reads the luminances as read: the map pass computes each pixel's own.
+    drop(lum);
     let mut time = TrialTime { analysis_ms: ms_since(t), effect_ms: None };
+    let ppd = pixels_per_degree_grid(&view, w, h, fovea.width, fovea.height);
     let run = EffectRun {
         config,
         coef,
@@ -278,39 +311,39 @@ pub fn run(
         src_primaries,
         inputs: &inputs,
         spec: &spec,
-        ppd: pixels_per_degree_grid(&view, w, h, fovea.width, fovea.height),
+        ppd,
     };
-    let pcond_plan = (config.compat == Compat::Pcond).then(|| {
-        let facts = scene_facts(prelim.as_ref(), &view, w, h, config.compat);
-        effects::plan(config.veil, config.acuity, config.color, &facts)
-    });
-    // Veil (eq 9-12): on the foveal adaptation samples and on every pixel.
+    // Veil (eq 9-12): on the foveal adaptation samples now; on every pixel in the map pass.
     let (veil_d, foveal_veil) = match &pcond_plan {
         Some(p) => (p.veil.clone(), None),
-        None => stages::veil_paper(&run, &fovea, &pixels, &lum, &mut time)?,
+        None => stages::veil_paper(&run, &fovea, &pixels, cells.as_ref(), &mut time)?,
     };
+    drop(cells);
     decisions.push(format!("veil: {}", veil_d.reason));
-    if veil_d.applied {
+    let veil = if veil_d.applied {
         let t = Instant::now();
-        run.apply_veil(&mut fovea, &mut pixels, foveal_veil)?;
+        let v = run.apply_veil(&mut fovea, foveal_veil)?;
         timings.veil = Some(ms_since(t));
+        Some(v)
+    } else {
+        None
+    };
+    let fovea = fovea;
+    let mut picture = Picture::new(pixels);
+    if let Some(v) = &veil {
+        picture.defer_veil(run.veil_field(v, &fovea, h, w)?);
     }
     // Acuity (eq 15), from the adaptation (veil included), never the pixel.
     let acuity_d = match &pcond_plan {
         Some(p) => {
             if p.acuity.applied {
-                let t = Instant::now();
-                pixels = run.blur(&fovea, &pixels)?;
-                timings.acuity = Some(ms_since(t));
+                timings.acuity = Some(stages::acuity_on(&run, &fovea, &mut picture)?);
             }
             p.acuity.clone()
         }
         None => {
             let mut at = TrialTime::default();
-            let (d, blurred) = stages::acuity_paper(&run, &fovea, &pixels, &mut at)?;
-            if let Some(b) = blurred {
-                pixels = b;
-            }
+            let d = stages::acuity_paper(&run, &fovea, &mut picture, &mut at)?;
             time.analysis_ms += at.analysis_ms;
             timings.acuity = at.effect_ms;
             d
@@ -321,15 +354,13 @@ pub fn run(
     let color_d = match &pcond_plan {
         Some(p) => {
             if p.color.applied {
-                let t = Instant::now();
-                run.mesopic(&fovea, &mut pixels)?;
-                timings.color = Some(ms_since(t));
+                timings.color = Some(stages::color_on(&run, &fovea, &mut picture)?);
             }
             p.color.clone()
         }
         None => {
             let mut ct = TrialTime::default();
-            let d = stages::color_paper(&run, &fovea, &mut pixels, &mut ct)?;
+            let d = stages::color_paper(&run, &fovea, &mut picture, &mut ct)?;
             time.analysis_ms += ct.analysis_ms;
             timings.color = ct.effect_ms;
             d
@@ -338,19 +369,16 @@ pub fn run(
     decisions.push(format!("colour: {}", color_d.reason));
     timings.analysis = Some(time.analysis_ms);
     let plan = EffectsPlan { veil: veil_d, acuity: acuity_d, color: color_d };
-    if config.compat == Compat::Pcond && plan.veil.applied {
-        // pcond recomputes its histogram after the veil with fresh point samples of the
-        // picture as read, continuing its random stream (`compveil` → `comphist`); `lum` is
-        // still the picture as read here.
-        inputs.points = sampler.draw(&lum, w, h, scan_order, n_points);
+    // Writing a pending veil into the picture (for a later stage to read) is the veil's time.
+    let (veil_written, blur_written) = picture.written_ms;
+    if veil_written > 0.0 {
+        timings.veil = Some(timings.veil.unwrap_or(0.0) + veil_written);
     }
-    // Statistics describe the picture as read: take them from `lum` (which
-    // they reorder) before an effect makes it stale, or after the map pass.
-    let mut stats = None;
-    if plan.veil.applied || plan.acuity.applied || plan.color.applied {
-        stats = Some(census::stats(&mut lum));
-        lum = census::luminances(pixels.view(), coef);
+    if blur_written > 0.0 {
+        timings.acuity = Some(timings.acuity.unwrap_or(0.0) + blur_written);
     }
+    let veiled_inputs = veiled_points.map(|points| HistogramInputs { points, ..inputs.clone() });
+    let final_inputs = veiled_inputs.as_ref().unwrap_or(&inputs);
 
     // Histogram of the adaptation luminances (§4.2), veil included.
     let t = Instant::now();
@@ -358,7 +386,7 @@ pub fn run(
         decisions.push(format!("histogram: {} precomputed bins given", rows.len()));
         Some(LogHistogram::from_precomputed(rows, &spec)?)
     } else if plan.veil.applied {
-        build_histogram(&fovea.luminance, &inputs, &spec)?
+        build_histogram(&fovea.luminance, final_inputs, &spec)?
     } else {
         prelim
     };
@@ -421,10 +449,14 @@ pub fn run(
         Target::Native => GamutClip::None,
     };
     let scale = PixelScale::new(&mapping, &display, coef_norm(coef), config.map_exact);
-    map_pixels(&mut pixels, &lum, &scale, &matrix, clip);
+    let (mut pixels, deferred) = picture.into_parts();
+    let pending = Pending {
+        veil: deferred.veil.as_ref(),
+        blur: deferred.blur.as_ref(),
+        color: deferred.color.as_ref(),
+    };
+    map_fused(&mut pixels, &pending, census::coef_f32(coef), &scale, &matrix, clip);
     timings.map = Some(ms_since(t));
-    let stats = stats.unwrap_or_else(|| census::stats(&mut lum));
-    drop(lum);
     let report = Report {
         input: InputReport {
             path: String::new(),
@@ -453,6 +485,7 @@ pub fn run(
 }
 
 /// What the histogram counts besides the foveal samples.
+#[derive(Clone)]
 pub(crate) struct HistogramInputs {
     /// Weight of each foveal sample (1, or pcond's centre weighting).
     weights: Vec<f64>,
@@ -755,13 +788,86 @@ pub fn map_pixels(
 ) {
     let mf: [[f32; 3]; 3] = m.map(|r| r.map(to_f32));
     let w = pixels.dim().1;
-    pixels.axis_iter_mut(Axis(0)).into_par_iter().zip(lum.par_chunks(w.max(1))).for_each(
-        |(mut row, lrow)| {
-            for (mut px, &l) in row.outer_iter_mut().zip(lrow) {
-                let o = map_one(scale, &mf, clip, [px[0], px[1], px[2]], l);
-                for (i, oi) in o.iter().enumerate() {
-                    px[i] = *oi;
+    if w == 0 {
+        return;
+    }
+    let apply = |row: &mut [f32], lrow: &[f32]| {
+        for (px, &l) in row.chunks_exact_mut(3).zip(lrow) {
+            let o = map_one(scale, &mf, clip, [px[0], px[1], px[2]], l);
+            px.copy_from_slice(&o);
+        }
+    };
+    match pixels.as_slice_mut() {
+        Some(flat) => {
+            flat.par_chunks_mut(3 * w).zip(lum.par_chunks(w)).for_each(|(r, l)| apply(r, l));
+        }
+        None => pixels.axis_iter_mut(Axis(0)).into_par_iter().zip(lum.par_chunks(w)).for_each(
+            |(mut row, lrow)| {
+                for (mut px, &l) in row.outer_iter_mut().zip(lrow) {
+                    let o = map_one(scale, &mf, clip, [px[0], px[1], px[2]], l);
+                    px.iter_mut().zip(o).for_each(|(p, o)| *p = o);
                 }
+            },
+        ),
+    }
+}
+
+/// The effects decided but not yet written into the picture, which [`map_fused`] applies to
+/// each pixel on its way to the display, in the paper's order (§6): the veil (eq 11), the
+/// mip-map blur (eq 15), the mesopic colour loss (eq 13). The blur, when present, was made from
+/// the veiled picture, so the veil is never pending with it (the pipeline writes the veil
+/// first then).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Pending<'a, 'p> {
+    pub(crate) veil: Option<&'a VeilField<'p>>,
+    pub(crate) blur: Option<&'a AcuityBlur<'p>>,
+    pub(crate) color: Option<&'a MesopicPass<'p>>,
+}
+
+/// The map pass with the pending effects fused in: for each pixel, the veil added
+/// ([`VeilField::add`]), the blur sampled ([`AcuityBlur::pixel`]), the colour loss
+/// ([`MesopicPass::pixel`]), its luminance
+/// ([`crate::census::pixel_luminance`], `c` the coefficients as f32) and [`map_pixels`]'s
+/// mapping, one read and one write of the picture instead of one per effect. Each step is the
+/// stage crate's own per-pixel function, so the output is bit for bit that of writing each
+/// effect into the picture and then mapping it. Rows in parallel, each by one thread, one
+/// blended veil line per worker.
+pub(crate) fn map_fused(
+    pixels: &mut Array3<f32>,
+    pending: &Pending<'_, '_>,
+    c: [f32; 3],
+    scale: &PixelScale,
+    m: &Mat3,
+    clip: GamutClip,
+) {
+    let mf: [[f32; 3]; 3] = m.map(|r| r.map(to_f32));
+    let w = pixels.dim().1;
+    if w == 0 {
+        return;
+    }
+    // The run makes the picture standard layout before its first pass.
+    let Some(flat) = pixels.as_slice_mut() else { return };
+    flat.par_chunks_mut(3 * w).enumerate().for_each_init(
+        || pending.veil.map(VeilField::line).unwrap_or_default(),
+        |line, (y, row)| {
+            if let Some(v) = pending.veil {
+                v.blend_row(y, line);
+            }
+            let blur_row = pending.blur.map(|b| b.row(y));
+            let color_row = pending.color.map(|m| m.row(y));
+            for (x, px) in row.chunks_exact_mut(3).enumerate() {
+                let mut p = [px[0], px[1], px[2]];
+                if let Some(v) = pending.veil {
+                    p = v.add(line, x, p);
+                }
+                if let (Some(b), Some(r)) = (pending.blur, blur_row) {
+                    p = b.pixel(r, x, p);
+                }
+                if let (Some(m), Some(r)) = (pending.color, color_row) {
+                    p = m.pixel(r, x, p);
+                }
+                let o = map_one(scale, &mf, clip, p, census::pixel_luminance(p, c));
+                px.copy_from_slice(&o);
             }
         },
     );
@@ -839,5 +945,108 @@ impl<'a> PixelMap<'a> {
     #[inline]
     pub(crate) fn map(&self, px: [f32; 3], lw: f64) -> [f32; 3] {
         map_one(&self.scale, &self.mf, self.clip, px, to_f32(lw))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vismatch_acuity::LevelRule;
+    use vismatch_color::Mesopic;
+    use vismatch_glare::{VeilEdges, VeilParams};
+
+    /// A seeded picture over six decades, 0.001 to 1000 cd/m² in RADIANCE units.
+    fn picture(h: usize, w: usize) -> Array3<f32> {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        Array3::from_shape_fn((h, w, 3), |_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            to_f32(10f64.powf((x >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0) / 179.0)
+        })
+    }
+
+    /// The fused pass gives, bit for bit, what writing each effect into the picture and then
+    /// mapping it gives (glare's, acuity's and colour's whole-picture functions, then
+    /// [`map_pixels`]), for each combination of effects and both edge and level rules.
+    #[test]
+    fn fused_pass_is_each_effect_written_then_mapped() {
+        let (h, w, fw, fh) = (37, 53, 5, 4);
+        let coef = [0.265 * 179.0, 0.670 * 179.0, 0.065 * 179.0];
+        let c = census::coef_f32(coef);
+        let veil: Vec<[f32; 3]> =
+            (0..fw * fh).map(|k| [0.02 * k as f32, 0.03, 0.01 * (k % 3) as f32]).collect();
+        // Dark enough for the blur and the colour loss to act on part of the grid.
+        let la: Vec<f64> = (0..fw * fh).map(|k| 10f64.powf(k as f64 / 4.0 - 3.0)).collect();
+        let ppd = vec![40.0; fw * fh];
+        let display = DisplayRange::new(100.0, 100.0).unwrap();
+        let mapping = Mapping::Linear(LinearOperator::with_scale(0.5, &display).unwrap());
+        let scale = PixelScale::new(&mapping, &display, coef_norm(coef), true);
+        let (m, _, lum_out) =
+            output_space(ColorEncoding::Rgb, Primaries::RADIANCE, Target::Srgb).unwrap();
+        let clip = GamutClip::TowardGrey(lum_out);
+        let to_xyz = display::rgb_to_xyz(Primaries::RADIANCE).unwrap();
+        let mesopic = Mesopic::paper();
+        for (edges, rule) in
+            [(VeilEdges::Clamp, LevelRule::Paper), (VeilEdges::Extrapolate, LevelRule::Pcond)]
+        {
+            for (with_veil, with_blur, with_color) in [
+                (true, false, false),
+                (true, true, true),
+                (false, true, false),
+                (false, false, true),
+            ] {
+                let mut want = picture(h, w);
+                let params = VeilParams::PAPER;
+                if with_veil {
+                    vismatch_glare::apply_to_picture_with(&mut want, &veil, fw, fh, &params, edges)
+                        .unwrap();
+                }
+                // The fused pass takes the blur made from the veiled picture.
+                let veiled = want.clone();
+                if with_blur {
+                    want =
+                        vismatch_acuity::blur_to_acuity_with(want.view(), &la, &ppd, fw, fh, rule)
+                            .unwrap();
+                }
+                if with_color {
+                    vismatch_color::apply_mesopic(
+                        &mut want,
+                        coef,
+                        &to_xyz,
+                        Some((&la, fw, fh)),
+                        &mesopic,
+                    )
+                    .unwrap();
+                }
+                let lum = census::luminances(want.view(), coef);
+                map_pixels(&mut want, &lum, &scale, &m, clip);
+
+                // With a blur the veil is written first (the blur reads the veiled picture).
+                let mut got = if with_blur { veiled.clone() } else { picture(h, w) };
+                let field = VeilField::new(&veil, fw, fh, h, w, &params, edges).unwrap();
+                let blur = AcuityBlur::new(veiled.view(), &la, &ppd, fw, fh, rule).unwrap();
+                let color =
+                    MesopicPass::new(coef, &to_xyz, Some((&la, fw, fh)), &mesopic, w, h).unwrap();
+                let pending = Pending {
+                    veil: (with_veil && !with_blur).then_some(&field),
+                    blur: with_blur.then_some(&blur),
+                    color: with_color.then_some(&color),
+                };
+                map_fused(&mut got, &pending, c, &scale, &m, clip);
+                let same = got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(
+                    same,
+                    "{edges:?} {rule:?} veil {with_veil} blur {with_blur} colour {with_color}"
+                );
+                assert!(got.iter().all(|v| v.is_finite()), "finite output");
+            }
+        }
+        assert!(
+            AcuityBlur::new(picture(h, w).view(), &la, &ppd, fw, fh, LevelRule::Paper)
+                .unwrap()
+                .blurs(),
+            "the test blurs something"
+        );
     }
 }

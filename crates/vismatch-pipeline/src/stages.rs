@@ -3,11 +3,11 @@
 //! act to measure what they change.
 
 use crate::analysis::{self, CellStats, Change, VeilCurves, VISIBLE_STEP_CODES};
+use crate::census::coef_f32;
 use crate::config::{Compat, Config, Contrast, DEFAULT_VEIL_OPENING};
 use crate::display::{self, IDENTITY};
 use crate::effects::{EffectDecision, Prediction};
 use crate::fovea::FovealImage;
-use crate::num::to_f32;
 use crate::operator::{
     build_histogram, choose_mapping, coef_norm, output_space, HistogramInputs, Mapping,
     PipelineError, PixelMap, Target,
@@ -15,9 +15,9 @@ use crate::operator::{
 use crate::report::{ms_since, ContrastReport};
 use ndarray::Array3;
 use std::time::Instant;
-use vismatch_acuity::{AcuityFilter, LevelRule};
-use vismatch_color::{Mesopic, ScotopicModel};
-use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
+use vismatch_acuity::{AcuityBlur, AcuityFilter, LevelRule};
+use vismatch_color::{Mesopic, MesopicPass, ScotopicModel};
+use vismatch_glare::{VeilEdges, VeilField, VeilParams, VeilSum, VeilWeight};
 use vismatch_histogram::{DisplayRange, HistogramSpec, LogHistogram};
 use vismatch_io::{ColorEncoding, Primaries};
 
@@ -65,14 +65,14 @@ impl EffectRun<'_> {
         Ok(vismatch_glare::veil_with(&fovea.direction, colors, &params, self.veil_sum())?)
     }
 
-    /// The veil (eq 9-12) on the adaptation samples and every pixel; `veil` the foveal veil
-    /// when the analysis has computed it already.
+    /// The veil on the adaptation samples (eq 12), `veil` the foveal veil when the analysis
+    /// has computed it already. Returns the foveal veil, which [`EffectRun::veil_field`]
+    /// interpolates to every pixel (eq 11).
     pub(crate) fn apply_veil(
         &self,
         fovea: &mut FovealImage,
-        pixels: &mut Array3<f32>,
-        veil: Option<Vec<[f32; 3]>>,
-    ) -> Result<(), PipelineError> {
+        veil: Option<FovealVeil>,
+    ) -> Result<FovealVeil, PipelineError> {
         let params = self.veil_params();
         let colors = fovea.colors();
         let veil = match veil {
@@ -81,54 +81,61 @@ impl EffectRun<'_> {
         };
         let adapted = vismatch_glare::adapt(&colors, &veil, &params)?;
         fovea.set_colors(&adapted, self.coef);
+        Ok(veil)
+    }
+
+    /// The veil of eq 11 at every pixel of a `rows` × `cols` picture, from the foveal `veil`.
+    pub(crate) fn veil_field<'v>(
+        &self,
+        veil: &'v [[f32; 3]],
+        fovea: &FovealImage,
+        rows: usize,
+        cols: usize,
+    ) -> Result<VeilField<'v>, PipelineError> {
         // pcond's `addveil` extrapolates beyond the outer samples; the paper mode holds them.
         let edges = match self.config.compat {
             Compat::Paper => VeilEdges::Clamp,
             Compat::Pcond => VeilEdges::Extrapolate,
         };
-        vismatch_glare::apply_to_picture_with(
-            pixels,
-            &veil,
-            fovea.width,
-            fovea.height,
-            &params,
-            edges,
-        )?;
-        Ok(())
+        let params = self.veil_params();
+        Ok(VeilField::new(veil, fovea.width, fovea.height, rows, cols, &params, edges)?)
     }
 
-    /// The acuity filter (eq 15) from the adaptation (veil included), never the pixel.
-    pub(crate) fn blur(
-        &self,
-        fovea: &FovealImage,
+    /// The acuity filter (eq 15) from the adaptation (veil included), never the pixel: the
+    /// mip-map as a per-pixel filter (it runs inside the map pass), or the exact Gaussian's
+    /// output.
+    pub(crate) fn blur<'p>(
+        &'p self,
+        fovea: &'p FovealImage,
         pixels: &Array3<f32>,
-    ) -> Result<Array3<f32>, PipelineError> {
+    ) -> Result<Blur<'p>, PipelineError> {
         let rule = match self.config.compat {
             Compat::Paper => LevelRule::Paper,
             Compat::Pcond => LevelRule::Pcond,
         };
-        let filter = if self.config.acuity_exact {
-            AcuityFilter::ExactGaussian
+        let (la, ppd, fw, fh) = (&fovea.luminance, &self.ppd, fovea.width, fovea.height);
+        Ok(if self.config.acuity_exact {
+            Blur::Exact(vismatch_acuity::blur_to_acuity_using(
+                pixels.view(),
+                la,
+                ppd,
+                fw,
+                fh,
+                rule,
+                AcuityFilter::ExactGaussian,
+            )?)
         } else {
-            AcuityFilter::MipMap
-        };
-        Ok(vismatch_acuity::blur_to_acuity_using(
-            pixels.view(),
-            &fovea.luminance,
-            &self.ppd,
-            fovea.width,
-            fovea.height,
-            rule,
-            filter,
-        )?)
+            Blur::MipMap(AcuityBlur::new(pixels.view(), la, ppd, fw, fh, rule)?)
+        })
     }
 
-    /// Mesopic colour loss (eq 13) in place.
-    pub(crate) fn mesopic(
+    /// Mesopic colour loss (eq 13) one pixel at a time, for a `rows` × `cols` picture.
+    pub(crate) fn mesopic<'p>(
         &self,
-        fovea: &FovealImage,
-        pixels: &mut Array3<f32>,
-    ) -> Result<(), PipelineError> {
+        fovea: &'p FovealImage,
+        rows: usize,
+        cols: usize,
+    ) -> Result<MesopicPass<'p>, PipelineError> {
         let (m, to_xyz) = match (self.config.compat, self.encoding) {
             (Compat::Paper, ColorEncoding::Xyz) => (Mesopic::paper(), IDENTITY),
             (Compat::Pcond, ColorEncoding::Xyz) => {
@@ -139,14 +146,14 @@ impl EffectRun<'_> {
                 (m, vismatch_color::rgb_to_xyz(&display::chromaticities(self.src_primaries))?)
             }
         };
-        vismatch_color::apply_mesopic(
-            pixels,
+        Ok(MesopicPass::new(
             self.coef,
             &to_xyz,
             Some((&fovea.luminance, fovea.width, fovea.height)),
             &m,
-        )?;
-        Ok(())
+            cols,
+            rows,
+        )?)
     }
 
     /// The tone curve the run would use with adaptation samples `la`: what the analysis maps
@@ -170,7 +177,7 @@ impl EffectRun<'_> {
 
     /// The coefficients as the per-pixel luminance uses them.
     fn coef_f32(&self) -> [f32; 3] {
-        self.coef.map(to_f32)
+        coef_f32(self.coef)
     }
 }
 
@@ -184,21 +191,29 @@ impl EffectRun<'_> {
 /// 0.62), so it would mostly add its cost; above it, a skip saves seconds.
 pub(crate) const ESTIMATE_MIN_SAMPLES: usize = 16_384;
 
+/// What the census pass gathers for [`decide_veil`] on a `fw` × `fh` foveal grid.
+pub(crate) fn cell_grid(
+    encoding: ColorEncoding,
+    src_primaries: Primaries,
+    coef: [f64; 3],
+    (fw, fh): (usize, usize),
+) -> Result<analysis::CellGrid, PipelineError> {
+    let (to_srgb, _, _) = output_space(encoding, src_primaries, Target::Srgb)?;
+    Ok(analysis::CellGrid { fw, fh, to_srgb, k: coef_norm(coef) })
+}
+
 /// The paper mode's `auto` veil decision ([`crate::analysis::predict_veil`]), and the exact
 /// foveal veil when it was computed, for the veil stage to reuse. On large grids the estimate
 /// decides when it can: a skip when even the veil 5% larger is invisible, an apply when even
-/// 5% smaller it is visible. `lum` is the per-pixel luminance of the picture as read.
+/// 5% smaller it is visible. `stats` are the picture's cell statistics, gathered by the
+/// census pass ([`crate::analysis::luminances_with_cells`] with [`cell_grid`]).
 pub(crate) fn decide_veil(
     run: &EffectRun<'_>,
     fovea: &FovealImage,
-    pixels: &Array3<f32>,
-    lum: &[f32],
+    stats: &CellStats,
 ) -> Result<(EffectDecision, Option<FovealVeil>), PipelineError> {
     let params = run.veil_params();
     let colors = fovea.colors();
-    let (to_srgb, _, _) = output_space(run.encoding, run.src_primaries, Target::Srgb)?;
-    let stats: CellStats =
-        analysis::cell_stats(pixels, lum, fovea.width, fovea.height, &to_srgb, coef_norm(run.coef));
     let off = run.mapping_for(&fovea.luminance)?;
     let predict = |veil: &[[f32; 3]], spread: f64| -> Result<_, PipelineError> {
         let adapted = vismatch_glare::adapt(&colors, veil, &params)?;
@@ -208,7 +223,7 @@ pub(crate) fn decide_veil(
         let curves = VeilCurves { off: run.srgb(&off)?, on: run.srgb(&on)? };
         Ok(analysis::predict_veil(
             fovea,
-            &stats,
+            stats,
             veil,
             spread,
             run.coef,
@@ -245,6 +260,106 @@ pub(crate) fn decide_veil(
 /// The veil of each foveal sample, row-major.
 pub(crate) type FovealVeil = Vec<[f32; 3]>;
 
+/// The acuity filter as [`EffectRun::blur`] gives it.
+pub(crate) enum Blur<'p> {
+    /// The mip-map, one pixel at a time: it runs inside the map pass (or is written into the
+    /// picture when a later stage must read the blurred picture).
+    MipMap(AcuityBlur<'p>),
+    /// The exact Gaussian's output (the reference filter: a second picture).
+    Exact(Array3<f32>),
+}
+
+impl Blur<'_> {
+    /// The blurred value of pixel (`x`, `y`) whose value is `px`.
+    fn pixel(&self, x: usize, y: usize, px: [f32; 3]) -> [f32; 3] {
+        match self {
+            Blur::MipMap(b) => b.pixel(b.row(y), x, px),
+            Blur::Exact(a) => [a[[y, x, 0]], a[[y, x, 1]], a[[y, x, 2]]],
+        }
+    }
+}
+
+/// The picture between the census and the map pass, with the effects that have been decided
+/// but not yet written into it. The veil (eq 11) and the mip-map blur (eq 15) are per-pixel
+/// functions of the picture as it is, so the map pass applies them on its way
+/// ([`crate::operator::map_fused`]) instead of each writing a full picture first; a stage that
+/// must read the picture with them (the blur reads the veiled picture, the colour stage the
+/// blurred one) asks for [`Picture::written`].
+pub(crate) struct Picture<'p> {
+    pixels: Array3<f32>,
+    veil: Option<VeilField<'p>>,
+    blur: Option<AcuityBlur<'p>>,
+    color: Option<MesopicPass<'p>>,
+    /// Milliseconds spent writing a pending veil and blur into the picture.
+    pub(crate) written_ms: (f64, f64),
+}
+
+impl<'p> Picture<'p> {
+    pub(crate) fn new(pixels: Array3<f32>) -> Self {
+        Picture { pixels, veil: None, blur: None, color: None, written_ms: (0.0, 0.0) }
+    }
+
+    /// The veil, to be added by the map pass.
+    pub(crate) fn defer_veil(&mut self, field: VeilField<'p>) {
+        self.veil = Some(field);
+    }
+
+    /// The picture with every decided effect written into it.
+    pub(crate) fn written(&mut self) -> &mut Array3<f32> {
+        if let Some(field) = self.veil.take() {
+            let t = Instant::now();
+            write_veil(&mut self.pixels, &field);
+            self.written_ms.0 += ms_since(t);
+        }
+        if let Some(blur) = self.blur.take() {
+            let t = Instant::now();
+            blur.apply_in_place(&mut self.pixels);
+            self.written_ms.1 += ms_since(t);
+        }
+        // Colour is the last effect; no stage reads the picture after it but the map pass.
+        debug_assert!(self.color.is_none(), "nothing reads the picture after the colour stage");
+        &mut self.pixels
+    }
+
+    /// Keeps the blur `b` (made from [`Picture::written`]'s pixels) for the map pass, or writes
+    /// the exact filter's output.
+    fn keep_blur(&mut self, b: Blur<'p>) {
+        match b {
+            Blur::MipMap(b) => self.blur = Some(b),
+            Blur::Exact(a) => self.pixels = a,
+        }
+    }
+
+    /// The pixels and the effects the map pass still has to apply, in the paper's order.
+    pub(crate) fn into_parts(self) -> (Array3<f32>, Deferred<'p>) {
+        (self.pixels, Deferred { veil: self.veil, blur: self.blur, color: self.color })
+    }
+}
+
+/// The effects [`Picture::into_parts`] leaves for the map pass.
+pub(crate) struct Deferred<'p> {
+    pub(crate) veil: Option<VeilField<'p>>,
+    pub(crate) blur: Option<AcuityBlur<'p>>,
+    pub(crate) color: Option<MesopicPass<'p>>,
+}
+
+/// Adds the veil to every pixel in place (eq 11), rows in parallel, one blended veil line per
+/// worker: what [`vismatch_glare::apply_to_picture_with`] does, from the field at hand.
+fn write_veil(pixels: &mut Array3<f32>, field: &VeilField<'_>) {
+    use ndarray::Axis;
+    use rayon::prelude::*;
+    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each_init(
+        || field.line(),
+        |line, (y, mut row)| {
+            field.blend_row(y, line);
+            for (x, mut px) in row.outer_iter_mut().enumerate() {
+                let v = field.add(line, x, [px[0], px[1], px[2]]);
+                px.iter_mut().zip(v).for_each(|(p, v)| *p = v);
+            }
+        },
+    );
+}
+
 /// Timings of a trial: time spent deciding, and time of the effect itself when it is kept.
 #[derive(Default)]
 pub(crate) struct TrialTime {
@@ -265,24 +380,35 @@ fn percent(part: usize, whole: usize) -> f64 {
     100.0 * part as f64 / whole.max(1) as f64
 }
 
+/// The acuity filter as asked (`on`, or pcond's plan): made from the picture with the veil
+/// written, kept for the map pass.
+pub(crate) fn acuity_on<'p>(
+    run: &'p EffectRun<'_>,
+    fovea: &'p FovealImage,
+    picture: &mut Picture<'p>,
+) -> Result<f64, PipelineError> {
+    let pixels = picture.written();
+    let t = Instant::now();
+    let b = run.blur(fovea, pixels)?;
+    picture.keep_blur(b);
+    Ok(ms_since(t))
+}
+
 /// Acuity in the paper mode: `on` and `off` as asked; `auto` runs the blur only if the eye's
 /// acuity falls below the picture's Nyquist limit somewhere (eq 15 against ppd/2), measures what
-/// it changes in the output, and keeps it when that is visible. Returns the decision and, when
-/// applied, the blurred picture.
-pub(crate) fn acuity_paper(
-    run: &EffectRun<'_>,
-    fovea: &FovealImage,
-    pixels: &Array3<f32>,
+/// it changes in the output, and keeps it when that is visible. The effect's time is that of
+/// preparing the filter (the pyramid); its per-pixel part runs in the map pass.
+pub(crate) fn acuity_paper<'p>(
+    run: &'p EffectRun<'_>,
+    fovea: &'p FovealImage,
+    picture: &mut Picture<'p>,
     time: &mut TrialTime,
-) -> Result<(EffectDecision, Option<Array3<f32>>), PipelineError> {
+) -> Result<EffectDecision, PipelineError> {
     if let Some(d) = EffectDecision::forced(run.config.acuity) {
-        if !d.applied {
-            return Ok((d, None));
+        if d.applied {
+            time.effect_ms = Some(acuity_on(run, fovea, picture)?);
         }
-        let t = Instant::now();
-        let out = run.blur(fovea, pixels)?;
-        time.effect_ms = Some(ms_since(t));
-        return Ok((d, Some(out)));
+        return Ok(d);
     }
     let t = Instant::now();
     let sizes = vismatch_acuity::blur_sizes(&fovea.luminance, &run.ppd, fovea.width, fovea.height)?;
@@ -303,14 +429,20 @@ pub(crate) fn acuity_paper(
              cycles/° (half its {:.1} pixels/°): no pixel would be blurred",
             run.ppd[k]
         );
-        return Ok((EffectDecision::auto(false, reason, Prediction::new(0.0, 0.0)), None));
+        return Ok(EffectDecision::auto(false, reason, Prediction::new(0.0, 0.0)));
     }
+    let written_before = picture.written_ms.0;
+    let pixels = picture.written();
     let tb = Instant::now();
-    let blurred = run.blur(fovea, pixels)?;
+    let blur = run.blur(fovea, pixels)?;
     let blur_ms = ms_since(tb);
     let mapping = run.mapping_for(&fovea.luminance)?;
-    let (change, sampled) =
-        analysis::measure(pixels, &blurred, &run.srgb(&mapping)?, run.coef_f32());
+    let (change, sampled) = analysis::measure(
+        pixels,
+        |x, y, px| blur.pixel(x, y, px),
+        &run.srgb(&mapping)?,
+        run.coef_f32(),
+    );
     let total_ms = ms_since(t);
     let applied = change.max_codes > VISIBLE_STEP_CODES;
     let (view_share, visible) =
@@ -327,29 +459,42 @@ pub(crate) fn acuity_paper(
         if applied { "over" } else { "within" },
         sampled_note(sampled),
     );
+    // Writing the veil is the veil's time, not the analysis's.
+    let spent = total_ms - (picture.written_ms.0 - written_before);
     if applied {
-        time.analysis_ms += total_ms - blur_ms;
+        time.analysis_ms += spent - blur_ms;
         time.effect_ms = Some(blur_ms);
+        picture.keep_blur(blur);
     } else {
-        time.analysis_ms += total_ms;
+        time.analysis_ms += spent;
     }
-    let d = EffectDecision::auto(applied, reason, Prediction::new(change.max_codes, visible));
-    Ok((d, applied.then_some(blurred)))
+    Ok(EffectDecision::auto(applied, reason, Prediction::new(change.max_codes, visible)))
+}
+
+/// Mesopic colour loss as asked (`on`, or pcond's plan): kept for the map pass, which applies
+/// it after the veil and the blur.
+pub(crate) fn color_on<'p>(
+    run: &EffectRun<'_>,
+    fovea: &'p FovealImage,
+    picture: &mut Picture<'p>,
+) -> Result<f64, PipelineError> {
+    let t = Instant::now();
+    let (h, w, _) = picture.pixels.dim();
+    picture.color = Some(run.mesopic(fovea, h, w)?);
+    Ok(ms_since(t))
 }
 
 /// Colour in the paper mode: `auto` runs the mesopic ramp only if some adaptation sample is
 /// below the top of the mesopic range (§5.2), measures its change and keeps it when visible.
-pub(crate) fn color_paper(
+pub(crate) fn color_paper<'p>(
     run: &EffectRun<'_>,
-    fovea: &FovealImage,
-    pixels: &mut Array3<f32>,
+    fovea: &'p FovealImage,
+    picture: &mut Picture<'p>,
     time: &mut TrialTime,
 ) -> Result<EffectDecision, PipelineError> {
     if let Some(d) = EffectDecision::forced(run.config.color) {
         if d.applied {
-            let t = Instant::now();
-            run.mesopic(fovea, pixels)?;
-            time.effect_ms = Some(ms_since(t));
+            time.effect_ms = Some(color_on(run, fovea, picture)?);
         }
         return Ok(d);
     }
@@ -365,13 +510,19 @@ pub(crate) fn color_paper(
         );
         return Ok(EffectDecision::auto(false, reason, Prediction::new(0.0, 0.0)));
     }
-    let mut trial = pixels.clone();
+    let written_before = picture.written_ms;
+    let pixels = picture.written();
     let tc = Instant::now();
-    run.mesopic(fovea, &mut trial)?;
+    let (h, w, _) = pixels.dim();
+    let pass = run.mesopic(fovea, h, w)?;
     let color_ms = ms_since(tc);
     let mapping = run.mapping_for(&fovea.luminance)?;
-    let (change, sampled): (Change, bool) =
-        analysis::measure(pixels, &trial, &run.srgb(&mapping)?, run.coef_f32());
+    let (change, sampled): (Change, bool) = analysis::measure(
+        pixels,
+        |x, y, px| pass.pixel(pass.row(y), x, px),
+        &run.srgb(&mapping)?,
+        run.coef_f32(),
+    );
     let applied = change.max_codes > VISIBLE_STEP_CODES;
     let (view_share, visible) =
         (percent(below, fovea.luminance.len()), percent(change.over, pixels.len() / 3));
@@ -386,9 +537,14 @@ pub(crate) fn color_paper(
         if applied { "over" } else { "within" },
         sampled_note(sampled),
     );
-    let total_ms = ms_since(t);
     if applied {
-        *pixels = trial;
+        picture.color = Some(pass);
+    }
+    // Writing the veil and the blur is their time, not the analysis's.
+    let written =
+        (picture.written_ms.0 - written_before.0) + (picture.written_ms.1 - written_before.1);
+    let total_ms = ms_since(t) - written;
+    if applied {
         time.analysis_ms += total_ms - color_ms;
         time.effect_ms = Some(color_ms);
     } else {
@@ -397,20 +553,31 @@ pub(crate) fn color_paper(
     Ok(EffectDecision::auto(applied, reason, Prediction::new(change.max_codes, visible)))
 }
 
-/// The paper mode's veil: forced, or [`decide_veil`]. Returns the decision and the foveal
-/// veil when the analysis computed it.
+/// The paper mode's veil: forced, or [`decide_veil`] from the census pass's cell statistics
+/// (gathered here from `pixels` if the census pass did not). Returns the decision and the
+/// foveal veil when the analysis computed it.
 pub(crate) fn veil_paper(
     run: &EffectRun<'_>,
     fovea: &FovealImage,
     pixels: &Array3<f32>,
-    lum: &[f32],
+    cells: Option<&CellStats>,
     time: &mut TrialTime,
 ) -> Result<(EffectDecision, Option<FovealVeil>), PipelineError> {
     if let Some(d) = EffectDecision::forced(run.config.veil) {
         return Ok((d, None));
     }
     let t = Instant::now();
-    let (d, veil) = decide_veil(run, fovea, pixels, lum)?;
+    let gathered;
+    let stats = match cells {
+        Some(stats) => stats,
+        None => {
+            let grid =
+                cell_grid(run.encoding, run.src_primaries, run.coef, (fovea.width, fovea.height))?;
+            gathered = analysis::luminances_with_cells(pixels, run.coef, &grid).1;
+            &gathered
+        }
+    };
+    let (d, veil) = decide_veil(run, fovea, stats)?;
     time.analysis_ms += ms_since(t);
     Ok((d, veil))
 }
