@@ -187,8 +187,9 @@ impl<'a> VeilField<'a> {
     }
 
     /// Pixel `x` of the row blended into `line`, veiled (eq 11): direct · `px` + Lv(x).
-    /// Non-finite channels stay non-finite; finite input gives finite output.
-    #[inline]
+    /// Non-finite channels stay non-finite; finite input gives finite output. (Always inlined:
+    /// it is a step of a per-pixel loop.)
+    #[inline(always)]
     #[must_use]
     pub fn add(&self, line: &[[f64; 3]], x: usize, px: [f32; 3]) -> [f32; 3] {
         let tx = self.columns[x];

@@ -360,17 +360,18 @@ pub(crate) const MEASURE_ROW_STRIDE: usize = 4;
 
 /// Compare `before` and `after` through the output path `m`: first on every
 /// [`MEASURE_ROW_STRIDE`]th row, then, unless that already shows a visible change, on all.
-/// `after(x, y, px)` is the effect's output at column `x` of row `y` whose input is `px`, so
-/// the changed picture need not exist as a whole. Returns the change and whether it comes from
-/// the sampled rows only.
-pub(crate) fn measure<F>(
+/// `after(y)` gives the effect for row `y` (what it needs of the row computed once), whose
+/// value at column `x` for input `px` is the output: the changed picture need not exist as a
+/// whole. Returns the change and whether it comes from the sampled rows only.
+pub(crate) fn measure<F, R>(
     before: &Array3<f32>,
     after: F,
     m: &PixelMap<'_>,
     c: [f32; 3],
 ) -> (Change, bool)
 where
-    F: Fn(usize, usize, [f32; 3]) -> [f32; 3] + Sync,
+    F: Fn(usize) -> R + Sync,
+    R: Fn(usize, [f32; 3]) -> [f32; 3],
 {
     let quick = measure_rows(before, &after, m, c, MEASURE_ROW_STRIDE);
     if quick.max_codes > VISIBLE_STEP_CODES {
@@ -380,7 +381,7 @@ where
 }
 
 /// [`measure`] over every `stride`th row; counts scaled to the whole picture.
-fn measure_rows<F>(
+fn measure_rows<F, R>(
     before: &Array3<f32>,
     after: &F,
     m: &PixelMap<'_>,
@@ -388,7 +389,8 @@ fn measure_rows<F>(
     stride: usize,
 ) -> Change
 where
-    F: Fn(usize, usize, [f32; 3]) -> [f32; 3] + Sync,
+    F: Fn(usize) -> R + Sync,
+    R: Fn(usize, [f32; 3]) -> [f32; 3],
 {
     let rows: Vec<(f64, usize, usize, f64)> = before
         .axis_iter(Axis(0))
@@ -397,9 +399,10 @@ where
         .filter(|(y, _)| y % stride == 0)
         .map(|(y, b)| {
             let mut acc = (0.0f64, 0usize, 0usize, 0.0f64);
+            let after = after(y);
             for (x, pb) in b.outer_iter().enumerate() {
                 let pb = [pb[0], pb[1], pb[2]];
-                let pa = after(x, y, pb);
+                let pa = after(x, pb);
                 if pb.map(f32::to_bits) == pa.map(f32::to_bits) {
                     continue;
                 }
@@ -475,19 +478,35 @@ mod tests {
         with_probe(|m| {
             let c = [0.265 * 179.0f32, 0.670 * 179.0, 0.065 * 179.0];
             let before = Array3::<f32>::from_elem((8, 8, 3), 0.1);
-            let (same, sampled) = measure(&before, |_, _, p| p, m, c);
+            let (same, sampled) = measure(&before, |_| |_, p| p, m, c);
             assert_eq!((same.touched, same.over, same.max_codes), (0, 0, 0.0), "no change");
             assert!(!sampled, "a skip rests on every row");
             // A faint change on row 5 (not a sampled row): found by the full pass.
             let mut faint = before.clone();
             faint[[5, 3, 1]] = 0.1001;
-            let (ch, sampled) = measure(&before, |x, y, _| px(&faint, x, y), m, c);
+            let (ch, sampled) = measure(
+                &before,
+                |y| {
+                    let a = &faint;
+                    move |x, _| px(a, x, y)
+                },
+                m,
+                c,
+            );
             assert!(!sampled && ch.touched == 1 && ch.over == 0, "one faint pixel: {}", ch.touched);
             assert!(ch.max_codes > 0.0 && ch.max_codes < VISIBLE_STEP_CODES, "{}", ch.max_codes);
             // A plain change on row 4 (sampled): decided from the sampled rows.
             let mut plain = before.clone();
             plain[[4, 2, 0]] = 0.2;
-            let (ch, sampled) = measure(&before, |x, y, _| px(&plain, x, y), m, c);
+            let (ch, sampled) = measure(
+                &before,
+                |y| {
+                    let a = &plain;
+                    move |x, _| px(a, x, y)
+                },
+                m,
+                c,
+            );
             assert!(sampled && ch.max_codes > 10.0, "visible: {} {sampled}", ch.max_codes);
         });
     }

@@ -148,7 +148,7 @@ pub(crate) fn coef_f32(coef: [f64; 3]) -> [f32; 3] {
 
 /// One pixel's luminance as [`luminances`] computes it (`c` the coefficients as f32): never
 /// negative or non-finite.
-#[inline]
+#[inline(always)]
 pub(crate) fn pixel_luminance(px: [f32; 3], c: [f32; 3]) -> f32 {
     let v = c[0] * px[0] + c[1] * px[1] + c[2] * px[2];
     if v.is_finite() {
@@ -197,7 +197,7 @@ const COUNT_CHUNK: usize = 1 << 20;
 /// The values of `lum` at each of `ranks` (each < `lum.len()`) in total order.
 fn select_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
     const B: usize = 1 << 16;
-    let count = |pick: &(dyn Fn(u32) -> Option<usize> + Sync), buckets: usize| -> Vec<u64> {
+    fn count(lum: &[f32], pick: impl Fn(u32) -> Option<usize> + Sync, buckets: usize) -> Vec<u64> {
         lum.par_chunks(COUNT_CHUNK)
             .map(|chunk| {
                 let mut h = vec![0u64; buckets];
@@ -215,7 +215,7 @@ fn select_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
                     a
                 },
             )
-    };
+    }
     // The bucket (and the rank within it) of rank r in a histogram.
     let locate = |h: &[u64], r: usize| -> (usize, usize) {
         let mut left = r as u64;
@@ -227,15 +227,21 @@ fn select_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
         }
         (h.len() - 1, 0)
     };
-    let high = count(&|k| Some((k >> 16) as usize), B);
+    let high = count(lum, |k| Some((k >> 16) as usize), B);
     let first = ranks.map(|r| locate(&high, r));
     // Second level: the low 16 bits, one histogram per distinct high bucket.
     let mut wanted: Vec<usize> = first.iter().map(|f| f.0).collect();
     wanted.sort_unstable();
     wanted.dedup();
-    let slot = |hi: usize| wanted.iter().position(|&w| w == hi);
+    // Which second-level histogram each high bucket counts into, if any.
+    let mut slot_of = vec![usize::MAX; B];
+    for (s, &hi) in wanted.iter().enumerate() {
+        slot_of[hi] = s;
+    }
+    let slot = |hi: usize| Some(slot_of[hi]).filter(|&s| s != usize::MAX);
     let low = count(
-        &|k| slot((k >> 16) as usize).map(|s| s * B + (k & 0xffff) as usize),
+        lum,
+        |k| slot((k >> 16) as usize).map(|s| s * B + (k & 0xffff) as usize),
         wanted.len() * B,
     );
     first.map(|(hi, r)| {

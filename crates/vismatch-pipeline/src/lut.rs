@@ -67,8 +67,9 @@ impl PixelScale {
         }
     }
 
-    /// The multiplier of a pixel of luminance `l` cd/m²: finite, ≥ 0.
-    #[inline]
+    /// The multiplier of a pixel of luminance `l` cd/m²: finite, ≥ 0. (Always inlined: it
+    /// is the map pass's inner step.)
+    #[inline(always)]
     pub fn get(&self, l: f32) -> f32 {
         match self {
             PixelScale::Exact { mapping, ld, k } => {
@@ -115,7 +116,7 @@ impl Table {
     }
 
     /// The display-relative value v of luminance `l` (0 below the table, 1 above it).
-    #[inline]
+    #[inline(always)]
     fn value(&self, l: f32) -> f32 {
         // Below the histogram's floor the curve gives Ldmin: black. NaN lands here too.
         if l.is_nan() || l < self.lo {
@@ -134,7 +135,7 @@ impl Table {
 
     /// The multiplier v · k / l, in f64 as the exact path computes it (so a pixel above the
     /// table's top, v = 1, gets exactly the exact path's multiplier).
-    #[inline]
+    #[inline(always)]
     fn get(&self, l: f32) -> f32 {
         let m = f64::from(self.value(l)) * self.k / f64::from(l);
         if m.is_finite() {

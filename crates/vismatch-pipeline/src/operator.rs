@@ -847,27 +847,48 @@ pub(crate) fn map_fused(
     }
     // The run makes the picture standard layout before its first pass.
     let Some(flat) = pixels.as_slice_mut() else { return };
+    // Each row through one loop per combination of pending effects, so that each loop is
+    // compiled with only the steps it has (one branch per row, not per pixel and step).
     flat.par_chunks_mut(3 * w).enumerate().for_each_init(
         || pending.veil.map(VeilField::line).unwrap_or_default(),
         |line, (y, row)| {
-            if let Some(v) = pending.veil {
-                v.blend_row(y, line);
-            }
-            let blur_row = pending.blur.map(|b| b.row(y));
-            let color_row = pending.color.map(|m| m.row(y));
-            for (x, px) in row.chunks_exact_mut(3).enumerate() {
-                let mut p = [px[0], px[1], px[2]];
-                if let Some(v) = pending.veil {
-                    p = v.add(line, x, p);
-                }
-                if let (Some(b), Some(r)) = (pending.blur, blur_row) {
-                    p = b.pixel(r, x, p);
-                }
-                if let (Some(m), Some(r)) = (pending.color, color_row) {
-                    p = m.pixel(r, x, p);
-                }
+            let px = row.chunks_exact_mut(3);
+            let map = |out: &mut [f32], p: [f32; 3]| {
                 let o = map_one(scale, &mf, clip, p, census::pixel_luminance(p, c));
-                px.copy_from_slice(&o);
+                out.copy_from_slice(&o);
+            };
+            match (pending.veil, pending.blur, pending.color) {
+                (None, None, None) => {
+                    for out in px {
+                        map(out, [out[0], out[1], out[2]]);
+                    }
+                }
+                (Some(v), None, None) => {
+                    v.blend_row(y, line);
+                    for (x, out) in px.enumerate() {
+                        map(out, v.add(line, x, [out[0], out[1], out[2]]));
+                    }
+                }
+                (veil, blur, color) => {
+                    if let Some(v) = veil {
+                        v.blend_row(y, line);
+                    }
+                    let blur = blur.map(|b| (b, b.row(y)));
+                    let color = color.map(|m| (m, m.row(y)));
+                    for (x, out) in px.enumerate() {
+                        let mut p = [out[0], out[1], out[2]];
+                        if let Some(v) = veil {
+                            p = v.add(line, x, p);
+                        }
+                        if let Some((b, r)) = blur {
+                            p = b.pixel(r, x, p);
+                        }
+                        if let Some((m, r)) = color {
+                            p = m.pixel(r, x, p);
+                        }
+                        map(out, p);
+                    }
+                }
             }
         },
     );
@@ -875,7 +896,8 @@ pub(crate) fn map_fused(
 
 /// One pixel of [`map_pixels`]: scale the colour so its luminance, in display-relative units,
 /// is the mapped value (pcond's `mapscan`), convert it, clip it. Non-finite results become 0.
-#[inline]
+/// Always inlined: in the fused pass's loop a call per pixel costs more than the mapping.
+#[inline(always)]
 fn map_one(
     scale: &PixelScale,
     mf: &[[f32; 3]; 3],

@@ -270,11 +270,16 @@ pub(crate) enum Blur<'p> {
 }
 
 impl Blur<'_> {
-    /// The blurred value of pixel (`x`, `y`) whose value is `px`.
-    fn pixel(&self, x: usize, y: usize, px: [f32; 3]) -> [f32; 3] {
-        match self {
-            Blur::MipMap(b) => b.pixel(b.row(y), x, px),
-            Blur::Exact(a) => [a[[y, x, 0]], a[[y, x, 1]], a[[y, x, 2]]],
+    /// The blur of row `y`: the blurred value of column `x` whose value is `px`.
+    fn row(&self, y: usize) -> impl Fn(usize, [f32; 3]) -> [f32; 3] + '_ {
+        let row = match self {
+            Blur::MipMap(b) => Some(b.row(y)),
+            Blur::Exact(_) => None,
+        };
+        move |x, px| match (self, row) {
+            (Blur::MipMap(b), Some(r)) => b.pixel(r, x, px),
+            (Blur::Exact(a), _) => [a[[y, x, 0]], a[[y, x, 1]], a[[y, x, 2]]],
+            (Blur::MipMap(_), None) => px,
         }
     }
 }
@@ -437,12 +442,8 @@ pub(crate) fn acuity_paper<'p>(
     let blur = run.blur(fovea, pixels)?;
     let blur_ms = ms_since(tb);
     let mapping = run.mapping_for(&fovea.luminance)?;
-    let (change, sampled) = analysis::measure(
-        pixels,
-        |x, y, px| blur.pixel(x, y, px),
-        &run.srgb(&mapping)?,
-        run.coef_f32(),
-    );
+    let (change, sampled) =
+        analysis::measure(pixels, |y| blur.row(y), &run.srgb(&mapping)?, run.coef_f32());
     let total_ms = ms_since(t);
     let applied = change.max_codes > VISIBLE_STEP_CODES;
     let (view_share, visible) =
@@ -519,7 +520,10 @@ pub(crate) fn color_paper<'p>(
     let mapping = run.mapping_for(&fovea.luminance)?;
     let (change, sampled): (Change, bool) = analysis::measure(
         pixels,
-        |x, y, px| pass.pixel(pass.row(y), x, px),
+        |y| {
+            let row = pass.row(y);
+            move |x, px| pass.pixel(row, x, px)
+        },
         &run.srgb(&mapping)?,
         run.coef_f32(),
     );
