@@ -23,7 +23,6 @@ use rayon::prelude::*;
 use std::time::Instant;
 use vismatch_acuity::AcuityBlur;
 use vismatch_color::MesopicPass;
-use vismatch_glare::VeilField;
 use vismatch_histogram::{
     self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative,
     HistogramBuilder, HistogramSpec, LinearOperator, LogHistogram, StopRule, ToneCurve,
@@ -450,11 +449,7 @@ pub fn run(
     };
     let scale = PixelScale::new(&mapping, &display, coef_norm(coef), config.map_exact);
     let (mut pixels, deferred) = picture.into_parts();
-    let pending = Pending {
-        veil: deferred.veil.as_ref(),
-        blur: deferred.blur.as_ref(),
-        color: deferred.color.as_ref(),
-    };
+    let pending = Pending { blur: deferred.blur.as_ref(), color: deferred.color.as_ref() };
     map_fused(&mut pixels, &pending, census::coef_f32(coef), &scale, &matrix, clip);
     timings.map = Some(ms_since(t));
     let report = Report {
@@ -813,25 +808,24 @@ pub fn map_pixels(
 }
 
 /// The effects decided but not yet written into the picture, which [`map_fused`] applies to
-/// each pixel on its way to the display, in the paper's order (§6): the veil (eq 11), the
-/// mip-map blur (eq 15), the mesopic colour loss (eq 13). The blur, when present, was made from
-/// the veiled picture, so the veil is never pending with it (the pipeline writes the veil
-/// first then).
+/// each pixel on its way to the display, in the paper's order (§6): the mip-map blur (eq 15),
+/// then the mesopic colour loss (eq 13). The veil (eq 11) is written into the picture in a pass
+/// of its own just before ([`Picture::write_veil`]): adding it inside this loop was measured
+/// slower (4096 × 3072, one thread, the same run: 280 ms fused against 225 ms for the two
+/// passes), the loop being bound by its per-pixel division and the veil's f64 blend lengthening
+/// it more than a second pass over the picture costs.
 #[derive(Clone, Copy, Default)]
 pub(crate) struct Pending<'a, 'p> {
-    pub(crate) veil: Option<&'a VeilField<'p>>,
     pub(crate) blur: Option<&'a AcuityBlur<'p>>,
     pub(crate) color: Option<&'a MesopicPass<'p>>,
 }
 
-/// The map pass with the pending effects fused in: for each pixel, the veil added
-/// ([`VeilField::add`]), the blur sampled ([`AcuityBlur::pixel`]), the colour loss
-/// ([`MesopicPass::pixel`]), its luminance
+/// The map pass with the pending effects fused in: for each pixel, the blur sampled
+/// ([`AcuityBlur::pixel`]), the colour loss ([`MesopicPass::pixel`]), its luminance
 /// ([`crate::census::pixel_luminance`], `c` the coefficients as f32) and [`map_pixels`]'s
 /// mapping, one read and one write of the picture instead of one per effect. Each step is the
 /// stage crate's own per-pixel function, so the output is bit for bit that of writing each
-/// effect into the picture and then mapping it. Rows in parallel, each by one thread, one
-/// blended veil line per worker.
+/// effect into the picture and then mapping it. Rows in parallel, each by one thread.
 pub(crate) fn map_fused(
     pixels: &mut Array3<f32>,
     pending: &Pending<'_, '_>,
@@ -847,51 +841,43 @@ pub(crate) fn map_fused(
     }
     // The run makes the picture standard layout before its first pass.
     let Some(flat) = pixels.as_slice_mut() else { return };
-    // Each row through one loop per combination of pending effects, so that each loop is
-    // compiled with only the steps it has (one branch per row, not per pixel and step).
-    flat.par_chunks_mut(3 * w).enumerate().for_each_init(
-        || pending.veil.map(VeilField::line).unwrap_or_default(),
-        |line, (y, row)| {
-            let px = row.chunks_exact_mut(3);
-            let map = |out: &mut [f32], p: [f32; 3]| {
-                let o = map_one(scale, &mf, clip, p, census::pixel_luminance(p, c));
-                out.copy_from_slice(&o);
-            };
-            match (pending.veil, pending.blur, pending.color) {
-                (None, None, None) => {
-                    for out in px {
-                        map(out, [out[0], out[1], out[2]]);
-                    }
-                }
-                (Some(v), None, None) => {
-                    v.blend_row(y, line);
-                    for (x, out) in px.enumerate() {
-                        map(out, v.add(line, x, [out[0], out[1], out[2]]));
-                    }
-                }
-                (veil, blur, color) => {
-                    if let Some(v) = veil {
-                        v.blend_row(y, line);
-                    }
-                    let blur = blur.map(|b| (b, b.row(y)));
-                    let color = color.map(|m| (m, m.row(y)));
-                    for (x, out) in px.enumerate() {
-                        let mut p = [out[0], out[1], out[2]];
-                        if let Some(v) = veil {
-                            p = v.add(line, x, p);
-                        }
-                        if let Some((b, r)) = blur {
-                            p = b.pixel(r, x, p);
-                        }
-                        if let Some((m, r)) = color {
-                            p = m.pixel(r, x, p);
-                        }
-                        map(out, p);
-                    }
-                }
+    flat.par_chunks_mut(3 * w).enumerate().for_each(|(y, row)| {
+        let px = row.chunks_exact_mut(3);
+        // Without effects the loop is the mapping alone (one branch per row, not per pixel).
+        if pending.blur.is_none() && pending.color.is_none() {
+            for out in px {
+                map_into(out, [out[0], out[1], out[2]], scale, &mf, clip, c);
             }
-        },
-    );
+            return;
+        }
+        let blur = pending.blur.map(|b| (b, b.row(y)));
+        let color = pending.color.map(|m| (m, m.row(y)));
+        for (x, out) in px.enumerate() {
+            let mut p = [out[0], out[1], out[2]];
+            if let Some((b, r)) = blur {
+                p = b.pixel(r, x, p);
+            }
+            if let Some((m, r)) = color {
+                p = m.pixel(r, x, p);
+            }
+            map_into(out, p, scale, &mf, clip, c);
+        }
+    });
+}
+
+/// [`map_one`] of `p` with its own luminance, written to `out`. A function rather than a closure
+/// so that it can be always inlined: called per pixel, a call costs as much as the mapping.
+#[inline(always)]
+fn map_into(
+    out: &mut [f32],
+    p: [f32; 3],
+    scale: &PixelScale,
+    mf: &[[f32; 3]; 3],
+    clip: GamutClip,
+    c: [f32; 3],
+) {
+    let o = map_one(scale, mf, clip, p, census::pixel_luminance(p, c));
+    out.copy_from_slice(&o);
 }
 
 /// One pixel of [`map_pixels`]: scale the colour so its luminance, in display-relative units,
@@ -975,7 +961,7 @@ mod tests {
     use super::*;
     use vismatch_acuity::LevelRule;
     use vismatch_color::Mesopic;
-    use vismatch_glare::{VeilEdges, VeilParams};
+    use vismatch_glare::{VeilEdges, VeilField, VeilParams};
 
     /// A seeded picture over six decades, 0.001 to 1000 cd/m² in RADIANCE units.
     fn picture(h: usize, w: usize) -> Array3<f32> {
@@ -1044,14 +1030,19 @@ mod tests {
                 let lum = census::luminances(want.view(), coef);
                 map_pixels(&mut want, &lum, &scale, &m, clip);
 
-                // With a blur the veil is written first (the blur reads the veiled picture).
-                let mut got = if with_blur { veiled.clone() } else { picture(h, w) };
+                // The veil is written first (the pipeline's own pass, from the same field).
+                let mut got = picture(h, w);
                 let field = VeilField::new(&veil, fw, fh, h, w, &params, edges).unwrap();
+                if with_veil {
+                    let mut pic = Picture::new(got);
+                    pic.defer_veil(field.clone());
+                    pic.write_veil();
+                    got = pic.into_parts().0;
+                }
                 let blur = AcuityBlur::new(veiled.view(), &la, &ppd, fw, fh, rule).unwrap();
                 let color =
                     MesopicPass::new(coef, &to_xyz, Some((&la, fw, fh)), &mesopic, w, h).unwrap();
                 let pending = Pending {
-                    veil: (with_veil && !with_blur).then_some(&field),
                     blur: with_blur.then_some(&blur),
                     color: with_color.then_some(&color),
                 };

@@ -285,11 +285,13 @@ impl Blur<'_> {
 }
 
 /// The picture between the census and the map pass, with the effects that have been decided
-/// but not yet written into it. The veil (eq 11) and the mip-map blur (eq 15) are per-pixel
-/// functions of the picture as it is, so the map pass applies them on its way
-/// ([`crate::operator::map_fused`]) instead of each writing a full picture first; a stage that
-/// must read the picture with them (the blur reads the veiled picture, the colour stage the
-/// blurred one) asks for [`Picture::written`].
+/// but not yet written into it. The mip-map blur (eq 15) and the colour loss (eq 13) are
+/// per-pixel functions of the picture as it is, so the map pass applies them on its way
+/// ([`crate::operator::map_fused`]) instead of each writing a full picture first; the veil
+/// (eq 11) waits until a stage reads the picture (the blur reads the veiled picture) or the map
+/// pass is about to run, and is written then in a pass of its own (faster than in the map
+/// loop, measured: see [`crate::operator::map_fused`]'s `Pending`). A stage that must read the
+/// picture with the effects in it asks for [`Picture::written`].
 pub(crate) struct Picture<'p> {
     pixels: Array3<f32>,
     veil: Option<VeilField<'p>>,
@@ -309,13 +311,18 @@ impl<'p> Picture<'p> {
         self.veil = Some(field);
     }
 
-    /// The picture with every decided effect written into it.
-    pub(crate) fn written(&mut self) -> &mut Array3<f32> {
+    /// Writes a pending veil into the picture (eq 11), timed under the veil.
+    pub(crate) fn write_veil(&mut self) {
         if let Some(field) = self.veil.take() {
             let t = Instant::now();
             write_veil(&mut self.pixels, &field);
             self.written_ms.0 += ms_since(t);
         }
+    }
+
+    /// The picture with every decided effect written into it.
+    pub(crate) fn written(&mut self) -> &mut Array3<f32> {
+        self.write_veil();
         if let Some(blur) = self.blur.take() {
             let t = Instant::now();
             blur.apply_in_place(&mut self.pixels);
@@ -335,15 +342,15 @@ impl<'p> Picture<'p> {
         }
     }
 
-    /// The pixels and the effects the map pass still has to apply, in the paper's order.
-    pub(crate) fn into_parts(self) -> (Array3<f32>, Deferred<'p>) {
-        (self.pixels, Deferred { veil: self.veil, blur: self.blur, color: self.color })
+    /// The pixels, with the veil written, and the effects the map pass still has to apply.
+    pub(crate) fn into_parts(mut self) -> (Array3<f32>, Deferred<'p>) {
+        self.write_veil();
+        (self.pixels, Deferred { blur: self.blur, color: self.color })
     }
 }
 
 /// The effects [`Picture::into_parts`] leaves for the map pass.
 pub(crate) struct Deferred<'p> {
-    pub(crate) veil: Option<VeilField<'p>>,
     pub(crate) blur: Option<AcuityBlur<'p>>,
     pub(crate) color: Option<MesopicPass<'p>>,
 }
