@@ -126,15 +126,13 @@ pub fn apply_to_picture_with(
     Ok(())
 }
 
-/// Eq 11 for one pixel at a time, for passes that do more per pixel than add the veil (the
-/// pipeline adds it inside its map pass instead of writing the veiled picture first).
-/// [`apply_to_picture_with`] is this applied to every pixel, so both give the same bits.
+/// Eq 11 for one pixel at a time: [`apply_to_picture_with`] is this applied to every pixel.
 ///
 /// Per row, [`VeilField::blend_row`] blends the two neighbouring foveal veil rows once into a
 /// line of `fw` samples (f64); per pixel, [`VeilField::add`] blends the line's two
 /// neighbours and returns direct_fraction · pixel + Lv.
 #[derive(Debug, Clone)]
-pub struct VeilField<'a> {
+pub(crate) struct VeilField<'a> {
     veil: &'a [[f32; 3]],
     fw: usize,
     fh: usize,
@@ -151,7 +149,7 @@ impl<'a> VeilField<'a> {
     /// # Errors
     /// [`GlareError::InvalidFraction`] for bad `params`, [`GlareError::GridMismatch`] when
     /// `fw`·`fh` ≠ `veil.len()` or either is 0.
-    pub fn new(
+    pub(crate) fn new(
         veil: &'a [[f32; 3]],
         fw: usize,
         fh: usize,
@@ -170,12 +168,12 @@ impl<'a> VeilField<'a> {
 
     /// A line buffer for [`VeilField::blend_row`] (one per worker, not per pixel).
     #[must_use]
-    pub fn line(&self) -> Vec<[f64; 3]> {
+    pub(crate) fn line(&self) -> Vec<[f64; 3]> {
         vec![[0.0; 3]; self.fw]
     }
 
     /// Blends the two foveal veil rows around picture row `y` into `line` (`fw` long).
-    pub fn blend_row(&self, y: usize, line: &mut [[f64; 3]]) {
+    pub(crate) fn blend_row(&self, y: usize, line: &mut [[f64; 3]]) {
         let ty = Tap::with_edges(y, self.rows, self.fh, self.edges);
         let fw = self.fw;
         let (top, bottom) = (&self.veil[ty.lo * fw..][..fw], &self.veil[ty.hi * fw..][..fw]);
@@ -191,7 +189,7 @@ impl<'a> VeilField<'a> {
     /// it is a step of a per-pixel loop.)
     #[inline(always)]
     #[must_use]
-    pub fn add(&self, line: &[[f64; 3]], x: usize, px: [f32; 3]) -> [f32; 3] {
+    pub(crate) fn add(&self, line: &[[f64; 3]], x: usize, px: [f32; 3]) -> [f32; 3] {
         let tx = self.columns[x];
         let (a, b) = (line[tx.lo], line[tx.hi]);
         let mut out = [0.0f32; 3];

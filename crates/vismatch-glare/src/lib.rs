@@ -65,7 +65,7 @@ mod params;
 mod sum;
 mod tree;
 
-pub use apply::{apply_to_picture, apply_to_picture_with, VeilEdges, VeilField};
+pub use apply::{apply_to_picture, apply_to_picture_with, VeilEdges};
 pub use error::GlareError;
 pub use estimate::{veil_estimate, ESTIMATE_ERROR, NEAR_BLOCKS};
 pub use params::{VeilParams, VeilWeight, MIN_SEPARATION};

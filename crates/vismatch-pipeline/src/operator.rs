@@ -330,7 +330,7 @@ pub fn run(
     let fovea = fovea;
     let mut picture = Picture::new(pixels);
     if let Some(v) = &veil {
-        picture.defer_veil(run.veil_field(v, &fovea, h, w)?);
+        picture.defer_veil(run.veil_pending(v, &fovea));
     }
     // Acuity (eq 15), from the adaptation (veil included), never the pixel.
     let acuity_d = match &pcond_plan {
@@ -448,7 +448,7 @@ pub fn run(
         Target::Native => GamutClip::None,
     };
     let scale = PixelScale::new(&mapping, &display, coef_norm(coef), config.map_exact);
-    let (mut pixels, deferred) = picture.into_parts();
+    let (mut pixels, deferred) = picture.into_parts()?;
     let pending = Pending { blur: deferred.blur.as_ref(), color: deferred.color.as_ref() };
     map_fused(&mut pixels, &pending, census::coef_f32(coef), &scale, &matrix, clip);
     timings.map = Some(ms_since(t));
@@ -810,7 +810,7 @@ pub fn map_pixels(
 /// The effects decided but not yet written into the picture, which [`map_fused`] applies to
 /// each pixel on its way to the display, in the paper's order (§6): the mip-map blur (eq 15),
 /// then the mesopic colour loss (eq 13). The veil (eq 11) is written into the picture in a pass
-/// of its own just before ([`Picture::write_veil`]): adding it inside this loop was measured
+/// of its own just before (`Picture::write_veil`): adding it inside this loop was measured
 /// slower (4096 × 3072, one thread, the same run: 280 ms fused against 225 ms for the two
 /// passes), the loop being bound by its per-pixel division and the veil's f64 blend lengthening
 /// it more than a second pass over the picture costs.
@@ -961,7 +961,7 @@ mod tests {
     use super::*;
     use vismatch_acuity::LevelRule;
     use vismatch_color::Mesopic;
-    use vismatch_glare::{VeilEdges, VeilField, VeilParams};
+    use vismatch_glare::{VeilEdges, VeilParams};
 
     /// A seeded picture over six decades, 0.001 to 1000 cd/m² in RADIANCE units.
     fn picture(h: usize, w: usize) -> Array3<f32> {
@@ -1030,15 +1030,8 @@ mod tests {
                 let lum = census::luminances(want.view(), coef);
                 map_pixels(&mut want, &lum, &scale, &m, clip);
 
-                // The veil is written first (the pipeline's own pass, from the same field).
-                let mut got = picture(h, w);
-                let field = VeilField::new(&veil, fw, fh, h, w, &params, edges).unwrap();
-                if with_veil {
-                    let mut pic = Picture::new(got);
-                    pic.defer_veil(field.clone());
-                    pic.write_veil();
-                    got = pic.into_parts().0;
-                }
+                // The veil is written first, by its own pass, as the pipeline does.
+                let mut got = veiled.clone();
                 let blur = AcuityBlur::new(veiled.view(), &la, &ppd, fw, fh, rule).unwrap();
                 let color =
                     MesopicPass::new(coef, &to_xyz, Some((&la, fw, fh)), &mesopic, w, h).unwrap();

@@ -17,7 +17,7 @@ use ndarray::Array3;
 use std::time::Instant;
 use vismatch_acuity::{AcuityBlur, AcuityFilter, LevelRule};
 use vismatch_color::{Mesopic, MesopicPass, ScotopicModel};
-use vismatch_glare::{VeilEdges, VeilField, VeilParams, VeilSum, VeilWeight};
+use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
 use vismatch_histogram::{DisplayRange, HistogramSpec, LogHistogram};
 use vismatch_io::{ColorEncoding, Primaries};
 
@@ -66,7 +66,7 @@ impl EffectRun<'_> {
     }
 
     /// The veil on the adaptation samples (eq 12), `veil` the foveal veil when the analysis
-    /// has computed it already. Returns the foveal veil, which [`EffectRun::veil_field`]
+    /// has computed it already. Returns the foveal veil, which [`EffectRun::veil_pending`]
     /// interpolates to every pixel (eq 11).
     pub(crate) fn apply_veil(
         &self,
@@ -84,21 +84,19 @@ impl EffectRun<'_> {
         Ok(veil)
     }
 
-    /// The veil of eq 11 at every pixel of a `rows` × `cols` picture, from the foveal `veil`.
-    pub(crate) fn veil_field<'v>(
+    /// The veil of eq 11 for every pixel, from the foveal `veil`, to be written into the
+    /// picture ([`Picture::defer_veil`]).
+    pub(crate) fn veil_pending<'v>(
         &self,
         veil: &'v [[f32; 3]],
         fovea: &FovealImage,
-        rows: usize,
-        cols: usize,
-    ) -> Result<VeilField<'v>, PipelineError> {
+    ) -> PendingVeil<'v> {
         // pcond's `addveil` extrapolates beyond the outer samples; the paper mode holds them.
         let edges = match self.config.compat {
             Compat::Paper => VeilEdges::Clamp,
             Compat::Pcond => VeilEdges::Extrapolate,
         };
-        let params = self.veil_params();
-        Ok(VeilField::new(veil, fovea.width, fovea.height, rows, cols, &params, edges)?)
+        PendingVeil { veil, fw: fovea.width, fh: fovea.height, params: self.veil_params(), edges }
     }
 
     /// The acuity filter (eq 15) from the adaptation (veil included), never the pixel: the
@@ -290,11 +288,11 @@ impl Blur<'_> {
 /// ([`crate::operator::map_fused`]) instead of each writing a full picture first; the veil
 /// (eq 11) waits until a stage reads the picture (the blur reads the veiled picture) or the map
 /// pass is about to run, and is written then in a pass of its own (faster than in the map
-/// loop, measured: see [`crate::operator::map_fused`]'s `Pending`). A stage that must read the
+/// loop, measured: see `Pending` in the operator). A stage that must read the
 /// picture with the effects in it asks for [`Picture::written`].
 pub(crate) struct Picture<'p> {
     pixels: Array3<f32>,
-    veil: Option<VeilField<'p>>,
+    veil: Option<PendingVeil<'p>>,
     blur: Option<AcuityBlur<'p>>,
     color: Option<MesopicPass<'p>>,
     /// Milliseconds spent writing a pending veil and blur into the picture.
@@ -306,23 +304,31 @@ impl<'p> Picture<'p> {
         Picture { pixels, veil: None, blur: None, color: None, written_ms: (0.0, 0.0) }
     }
 
-    /// The veil, to be added by the map pass.
-    pub(crate) fn defer_veil(&mut self, field: VeilField<'p>) {
-        self.veil = Some(field);
+    /// The veil, to be written when a stage reads the picture or before the map pass.
+    pub(crate) fn defer_veil(&mut self, veil: PendingVeil<'p>) {
+        self.veil = Some(veil);
     }
 
     /// Writes a pending veil into the picture (eq 11), timed under the veil.
-    pub(crate) fn write_veil(&mut self) {
-        if let Some(field) = self.veil.take() {
+    pub(crate) fn write_veil(&mut self) -> Result<(), PipelineError> {
+        if let Some(v) = self.veil.take() {
             let t = Instant::now();
-            write_veil(&mut self.pixels, &field);
+            vismatch_glare::apply_to_picture_with(
+                &mut self.pixels,
+                v.veil,
+                v.fw,
+                v.fh,
+                &v.params,
+                v.edges,
+            )?;
             self.written_ms.0 += ms_since(t);
         }
+        Ok(())
     }
 
     /// The picture with every decided effect written into it.
-    pub(crate) fn written(&mut self) -> &mut Array3<f32> {
-        self.write_veil();
+    pub(crate) fn written(&mut self) -> Result<&mut Array3<f32>, PipelineError> {
+        self.write_veil()?;
         if let Some(blur) = self.blur.take() {
             let t = Instant::now();
             blur.apply_in_place(&mut self.pixels);
@@ -330,7 +336,7 @@ impl<'p> Picture<'p> {
         }
         // Colour is the last effect; no stage reads the picture after it but the map pass.
         debug_assert!(self.color.is_none(), "nothing reads the picture after the colour stage");
-        &mut self.pixels
+        Ok(&mut self.pixels)
     }
 
     /// Keeps the blur `b` (made from [`Picture::written`]'s pixels) for the map pass, or writes
@@ -343,9 +349,9 @@ impl<'p> Picture<'p> {
     }
 
     /// The pixels, with the veil written, and the effects the map pass still has to apply.
-    pub(crate) fn into_parts(mut self) -> (Array3<f32>, Deferred<'p>) {
-        self.write_veil();
-        (self.pixels, Deferred { blur: self.blur, color: self.color })
+    pub(crate) fn into_parts(mut self) -> Result<(Array3<f32>, Deferred<'p>), PipelineError> {
+        self.write_veil()?;
+        Ok((self.pixels, Deferred { blur: self.blur, color: self.color }))
     }
 }
 
@@ -355,21 +361,14 @@ pub(crate) struct Deferred<'p> {
     pub(crate) color: Option<MesopicPass<'p>>,
 }
 
-/// Adds the veil to every pixel in place (eq 11), rows in parallel, one blended veil line per
-/// worker: what [`vismatch_glare::apply_to_picture_with`] does, from the field at hand.
-fn write_veil(pixels: &mut Array3<f32>, field: &VeilField<'_>) {
-    use ndarray::Axis;
-    use rayon::prelude::*;
-    pixels.axis_iter_mut(Axis(0)).into_par_iter().enumerate().for_each_init(
-        || field.line(),
-        |line, (y, mut row)| {
-            field.blend_row(y, line);
-            for (x, mut px) in row.outer_iter_mut().enumerate() {
-                let v = field.add(line, x, [px[0], px[1], px[2]]);
-                px.iter_mut().zip(v).for_each(|(p, v)| *p = v);
-            }
-        },
-    );
+/// The veil decided for every pixel (eq 11), as [`vismatch_glare::apply_to_picture_with`]
+/// takes it.
+pub(crate) struct PendingVeil<'v> {
+    veil: &'v [[f32; 3]],
+    fw: usize,
+    fh: usize,
+    params: VeilParams,
+    edges: VeilEdges,
 }
 
 /// Timings of a trial: time spent deciding, and time of the effect itself when it is kept.
@@ -399,7 +398,7 @@ pub(crate) fn acuity_on<'p>(
     fovea: &'p FovealImage,
     picture: &mut Picture<'p>,
 ) -> Result<f64, PipelineError> {
-    let pixels = picture.written();
+    let pixels = picture.written()?;
     let t = Instant::now();
     let b = run.blur(fovea, pixels)?;
     picture.keep_blur(b);
@@ -444,7 +443,7 @@ pub(crate) fn acuity_paper<'p>(
         return Ok(EffectDecision::auto(false, reason, Prediction::new(0.0, 0.0)));
     }
     let written_before = picture.written_ms.0;
-    let pixels = picture.written();
+    let pixels = picture.written()?;
     let tb = Instant::now();
     let blur = run.blur(fovea, pixels)?;
     let blur_ms = ms_since(tb);
@@ -519,7 +518,7 @@ pub(crate) fn color_paper<'p>(
         return Ok(EffectDecision::auto(false, reason, Prediction::new(0.0, 0.0)));
     }
     let written_before = picture.written_ms;
-    let pixels = picture.written();
+    let pixels = picture.written()?;
     let tc = Instant::now();
     let (h, w, _) = pixels.dim();
     let pass = run.mesopic(fovea, h, w)?;
