@@ -368,7 +368,9 @@ pub fn run(
     decisions.push(format!("colour: {}", color_d.reason));
     timings.analysis = Some(time.analysis_ms);
     let plan = EffectsPlan { veil: veil_d, acuity: acuity_d, color: color_d };
-    // Writing a pending veil into the picture (for a later stage to read) is the veil's time.
+    // The veil's own pass over the picture (if no stage has needed it written yet), and any
+    // writing of a pending effect for a later stage to read, are the effect's time.
+    picture.write_veil()?;
     let (veil_written, blur_written) = picture.written_ms;
     if veil_written > 0.0 {
         timings.veil = Some(timings.veil.unwrap_or(0.0) + veil_written);
