@@ -33,6 +33,9 @@ pub struct ToneCurve {
     cum: Vec<f64>,
     counts: Vec<f64>,
     display: DisplayRange,
+    /// ln Ldmin, ln Ldmax and their difference, once: every mapped value needs them, and
+    /// recomputing them per call was most of a call's cost (the scene analysis maps millions).
+    ln_ld: [f64; 3],
     convergence: Convergence,
 }
 
@@ -61,7 +64,8 @@ impl ToneCurve {
         display: DisplayRange,
         convergence: Convergence,
     ) -> Self {
-        Self { bw_min, bw_max, cum, counts, display, convergence }
+        let ln_ld = [display.ld_min().ln(), display.ld_max().ln(), display.log_range()];
+        Self { bw_min, bw_max, cum, counts, display, ln_ld, convergence }
     }
 
     /// Bottom of the mapped range, ln cd/m²; darker maps to Ldmin.
@@ -141,9 +145,8 @@ impl ToneCurve {
     /// Bde(Bw) = ln Ldmin + (ln Ldmax − ln Ldmin)·P(Bw) (eq 4), in [ln Ldmin, ln Ldmax].
     #[must_use]
     pub fn log_display(&self, bw: f64) -> f64 {
-        let lo = self.display.ld_min().ln();
-        let hi = self.display.ld_max().ln();
-        (lo + self.display.log_range() * self.cumulative_at(bw)).clamp(lo, hi)
+        let [lo, hi, range] = self.ln_ld;
+        (lo + range * self.cumulative_at(bw)).clamp(lo, hi)
     }
 
     /// Ld = exp(Bde(ln Lw)) in cd/m², within [Ldmin, Ldmax]. Luminances at or below the bottom

@@ -205,12 +205,13 @@ pub(crate) struct VeilCurves<'a> {
     pub(crate) on: PixelMap<'a>,
 }
 
-/// Display value of a grey of luminance `l` under `m`, a channel `sat` times brighter.
-fn channel(m: &PixelMap<'_>, l: f64, sat: f64) -> f64 {
+/// The display value of a grey of luminance `l` under `m` (0 for no light), before any
+/// saturation and clamping: a channel `sat` times brighter shows (value · sat) clamped to [0, 1].
+fn display_of(m: &PixelMap<'_>, l: f64) -> f64 {
     if l <= 0.0 {
         return 0.0;
     }
-    (m.display_value(l) * sat).clamp(0.0, 1.0)
+    m.display_value(l)
 }
 
 /// The veil's predicted change, in code values, over the foveal cells.
@@ -273,18 +274,23 @@ pub(crate) fn predict_veil(
             for p in 0..VEIL_PROBES {
                 let t = p as f64 / (VEIL_PROBES - 1) as f64;
                 let l = if l0 > 0.0 { l0 * (l1 / l0).powf(t) } else { l1 * t };
+                // Each luminance through each tone curve once (the curves cost a logarithm
+                // and an exponential; the channel's saturation only scales the result).
+                let off = display_of(&curves.off, l);
+                let on =
+                    [lv_lo, lv_hi, own[0], own[1]].map(|v| display_of(&curves.on, direct * l + v));
                 let sat_k = stats.sat[k];
                 for sat in [1.0, sat_k].into_iter().take(if sat_k > 1.001 { 2 } else { 1 }) {
-                    let before = code(channel(&curves.off, l, sat));
-                    let change =
-                        |v: f64| (code(channel(&curves.on, direct * l + v, sat)) - before).abs();
-                    for v in [lv_lo, lv_hi] {
-                        let d = change(v);
-                        if d > high {
-                            (high, at) = (d, channel(&curves.off, l, 1.0));
+                    let at_sat = |d: f64| (d * sat).clamp(0.0, 1.0);
+                    let before = code(at_sat(off));
+                    let change = |d: f64| (code(at_sat(d)) - before).abs();
+                    for d in [on[0], on[1]] {
+                        let c = change(d);
+                        if c > high {
+                            (high, at) = (c, off.clamp(0.0, 1.0));
                         }
                     }
-                    low = low.max(change(own[0]).min(change(own[1])));
+                    low = low.max(change(on[2]).min(change(on[3])));
                 }
             }
             (high, low, at)
