@@ -79,7 +79,9 @@ pub fn conversion(
 /// Bring `c` into [0, 1]³ along the line toward the grey of the same
 /// luminance (`lum` are the output space's luminance weights), so hue and,
 /// where the luminance itself fits, luminance are kept.
-#[inline]
+/// Always inlined: it runs once per pixel in the map pass, where a call costs more than the
+/// common case (every channel already inside) does.
+#[inline(always)]
 pub fn clip_toward_grey(c: [f32; 3], lum: [f32; 3]) -> [f32; 3] {
     let inside = c.iter().all(|v| (0.0..=1.0).contains(v));
     if inside {
@@ -91,7 +93,7 @@ pub fn clip_toward_grey(c: [f32; 3], lum: [f32; 3]) -> [f32; 3] {
 }
 
 /// Moves `c` along the line to the grey `g` ∈ [0, 1] until every channel is in [0, 1].
-#[inline]
+#[inline(always)]
 fn toward(c: [f32; 3], g: f32) -> [f32; 3] {
     let mut t = 1.0f32;
     for &v in &c {
@@ -114,7 +116,7 @@ pub const RADIANCE_BRIGHT: [f32; 3] = [0.265_074_13, 0.670_114_6, 0.064_811_24];
 /// colour moves toward it until every channel is in [0, 1]. Not luminance-preserving for
 /// saturated colours (the clamped grey is darker), which is why [`clip_toward_grey`] is the
 /// default; this one is for reproducing pcond.
-#[inline]
+#[inline(always)]
 pub fn clip_like_pcond(c: [f32; 3]) -> [f32; 3] {
     if c.iter().all(|v| (0.0..=1.0).contains(v)) {
         return c;
