@@ -56,6 +56,14 @@ def with_view(src: Path, dst: Path, view: str):
     dst.write_bytes(head + b"\nVIEW= " + view.encode() + sep + body)
 
 
+def speedup_table(title, r):
+    """Markdown lines: a section `title` and the hyperfine results `r` against `pcond -h`."""
+    base = r["pcond -h"][0]
+    return [f"### {title}", "", "| command | mean s | ± | speed-up over `pcond -h` |",
+            "|---|---:|---:|---:|"] + [
+        f"| `{k}` | {m:.3f} | {s:.3f} | {base / m:.1f}× |" for k, (m, s) in r.items()]
+
+
 def hyperfine(commands, runs, env):
     """{name: (mean s, stddev s)} for [(name, shell command)]."""
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
@@ -118,10 +126,7 @@ def main():
         ("vismatch (defaults)", f"{vm} {fisheye} -o {o('hdr')}"),
         ("vismatch --veil on --acuity on --color on", f"{vm} {fisheye} -o {o('png')} --veil on --acuity on --color on"),
     ], 3, env)
-    base = r["pcond -h"][0]
-    lines += ["### A 180° angular fisheye, 512 × 512 (foveal grid 180 × 180)", "",
-              "| command | mean s | ± | speed-up over `pcond -h` |", "|---|---:|---:|---:|"]
-    lines += [f"| `{k}` | {m:.3f} | {s:.3f} | {base / m:.1f}× |" for k, (m, s) in r.items()]
+    lines += speedup_table("A 180° angular fisheye, 512 × 512 (foveal grid 180 × 180)", r)
     rep = report([str(fisheye), "-o", o("hdr"), "--veil", "on", "--acuity", "on", "--color", "on"], env)
     lines += ["", "Stages of `vismatch --veil on --acuity on --color on` (ms, from `--json`): " +
               ", ".join(f"{k} {v:.0f}" for k, v in rep["timings_ms"].items()), ""]
@@ -135,10 +140,7 @@ def main():
         ("vismatch → PNG", f"{vm} {big} -o {o('png')}"),
         ("vismatch → HDR", f"{vm} {big} -o {o('hdr')}"),
     ], 2, env)
-    base = r["pcond -h"][0]
-    lines += ["### The office at 4096 × 3072", "",
-              "| command | mean s | ± | speed-up over `pcond -h` |", "|---|---:|---:|---:|"]
-    lines += [f"| `{k}` | {m:.3f} | {s:.3f} | {base / m:.1f}× |" for k, (m, s) in r.items()]
+    lines += speedup_table("The office at 4096 × 3072", r)
     for target in ("png", "hdr"):
         rep = report([str(big), "-o", o(target)], env)
         t = rep["timings_ms"]

@@ -61,6 +61,11 @@ impl Sources {
         Ok(s)
     }
 
+    /// The unit direction of source `k`.
+    pub(crate) fn direction(&self, k: usize) -> DVec3 {
+        DVec3::new(self.x[k], self.y[k], self.z[k])
+    }
+
     /// The same sources in the order `order` (indices into these), e.g. a tree's.
     pub(crate) fn permuted(&self, order: &[usize]) -> Self {
         let pick = |v: &[f64]| order.iter().map(|&k| v[k]).collect::<Vec<f64>>();

@@ -96,9 +96,8 @@ struct Tree {
     nodes: Vec<Node>,
     /// Source indices (into [`Sources`]) in tree order.
     order: Vec<usize>,
-    dirs: Vec<DVec3>,
-    /// The sources again, in tree order and in structure-of-arrays form, for the leaves: summed
-    /// by the direct sum's vectorised loop.
+    /// The sources in tree order, in structure-of-arrays form: the leaves are summed by the
+    /// direct sum's vectorised loop, and the receivers are these same directions.
     sorted: Sources,
 }
 
@@ -106,7 +105,7 @@ impl Tree {
     fn build(src: &Sources, opening: f64) -> Self {
         let n = src.index.len();
         let mut order: Vec<usize> = (0..n).collect();
-        let all: Vec<DVec3> = (0..n).map(|k| DVec3::new(src.x[k], src.y[k], src.z[k])).collect();
+        let all: Vec<DVec3> = (0..n).map(|k| src.direction(k)).collect();
         let mut nodes = Vec::new();
         if n > 0 {
             split(&mut nodes, &mut order, &all, 0, n);
@@ -117,7 +116,7 @@ impl Tree {
         // Each node's aggregate depends only on its members: in parallel, same result.
         nodes.par_iter_mut().for_each(|node| aggregate(node, &dirs, &rgb, opening));
         let sorted = src.permuted(&order);
-        Self { nodes, order, dirs, sorted }
+        Self { nodes, order, sorted }
     }
 
     /// Σ w, Σ w·R, Σ w·G, Σ w·B seen from `r`, leaving out the source at tree position `skip`.
@@ -309,7 +308,7 @@ pub fn veil_with(
         .into_par_iter()
         .map(|k| {
             let p = position[k];
-            let s = tree.sums(tree.dirs[p], p, weight);
+            let s = tree.sums(tree.sorted.direction(p), p, weight);
             if !(s[0] > 0.0 && s[0].is_finite()) {
                 return [0.0; 3];
             }
