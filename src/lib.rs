@@ -8,7 +8,8 @@
 //! values with every stage in the paper's order. Each stage is also a crate
 //! of its own, usable alone: [`io`] (pictures), [`tvi`] (threshold vs
 //! intensity), [`histogram`] (histogram adjustment), [`glare`] (veil),
-//! [`acuity`] and [`color`] (mesopic colour loss).
+//! [`acuity`], [`color`] (mesopic colour loss) and [`view`] (view geometry and the foveal
+//! image); [`core`] holds the few types they share.
 //!
 //! ```
 //! use vismatch::io::{read_picture, Limits};
@@ -25,8 +26,10 @@
 
 pub use vismatch_acuity as acuity;
 pub use vismatch_color as color;
+pub use vismatch_core as core;
 pub use vismatch_glare as glare;
 pub use vismatch_histogram as histogram;
 pub use vismatch_io as io;
 pub use vismatch_pipeline as pipeline;
 pub use vismatch_tvi as tvi;
+pub use vismatch_view as view;

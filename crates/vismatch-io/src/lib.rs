@@ -188,7 +188,7 @@ impl PictureInfo {
 /// of mantissa under a shared exponent. pcond reads its foveal image from `pfilt` through such
 /// a picture, so a faithful imitation of pcond rounds the same way.
 pub fn rgbe_round_trip(rgb: [f32; 3]) -> [f32; 3] {
-    rgbe::decode_pixel(rgbe::encode_pixel(rgb))
+    vismatch_core::rgbe::round_trip(rgb)
 }
 
 /// A decoded high-dynamic-range picture.

@@ -38,14 +38,12 @@ pub mod census;
 pub mod config;
 pub mod display;
 pub mod effects;
-pub mod fovea;
 pub mod lut;
 mod num;
 mod operator;
 pub mod points;
 pub mod report;
 mod stages;
-pub mod view;
 
 pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING};
 pub use operator::{
@@ -53,4 +51,5 @@ pub use operator::{
     Rendered, RunOptions, Target, WHITE_EFFICACY,
 };
 pub use report::Report;
-pub use view::{Projection, View, ViewOptions};
+pub use vismatch_view::{fovea, view};
+pub use vismatch_view::{Projection, View, ViewOptions};

@@ -301,7 +301,7 @@ pub fn run(
     // Nothing further reads the luminances as read: the map pass computes each pixel's own.
     drop(lum);
     let mut time = TrialTime { analysis_ms: ms_since(t), effect_ms: None };
-    let ppd = pixels_per_degree_grid(&view, w, h, fovea.width, fovea.height);
+    let ppd = vismatch_view::fovea::pixels_per_degree(&view, w, h, fovea.width, fovea.height);
     let run = EffectRun {
         config,
         coef,
@@ -570,34 +570,6 @@ fn fixation_cells(
         }
     }
     cells.into_iter().collect()
-}
-
-/// pixels per degree at each foveal cell, from the angle between the
-/// directions of neighbouring pixels there (mean of both axes); cells outside
-/// the projection take the mean of the others.
-fn pixels_per_degree_grid(view: &View, w: usize, h: usize, fw: usize, fh: usize) -> Vec<f64> {
-    let (dx, dy) = (0.5 / w.max(1) as f64, 0.5 / h.max(1) as f64);
-    let angle = |a: Option<glam::DVec3>, b: Option<glam::DVec3>| -> Option<f64> {
-        Some(a?.dot(b?).clamp(-1.0, 1.0).acos().to_degrees())
-    };
-    let ppd: Vec<Option<f64>> = (0..fw * fh)
-        .into_par_iter()
-        .map(|k| {
-            let x = ((k % fw) as f64 + 0.5) / fw as f64;
-            let y = 1.0 - ((k / fw) as f64 + 0.5) / fh as f64;
-            let ah = angle(view.direction(x - dx, y), view.direction(x + dx, y))?;
-            let av = angle(view.direction(x, y - dy), view.direction(x, y + dy))?;
-            let mean = 0.5 * (ah + av);
-            (mean > 0.0).then(|| 1.0 / mean)
-        })
-        .collect();
-    let known: Vec<f64> = ppd.iter().flatten().copied().collect();
-    let fallback = if known.is_empty() {
-        w.max(h) as f64 / view.horiz.max(1e-9)
-    } else {
-        known.iter().sum::<f64>() / known.len() as f64
-    };
-    ppd.into_iter().map(|p| p.unwrap_or(fallback)).collect()
 }
 
 /// The figures pcond's `check2do` looks at.

@@ -3,12 +3,12 @@
 //! 1° fovea. Its samples are the adaptation luminances the histogram counts
 //! and, later, the veil's sources.
 
-use crate::num::{floor_index, to_f32};
 use crate::view::{triangle_solid_angle, View, FOVEAL_DIAMETER};
 use glam::DVec3;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
-use vismatch_io::rgbe_round_trip;
+use vismatch_core::cast::{floor_index, to_f32};
+use vismatch_core::rgbe::round_trip as rgbe_round_trip;
 
 /// Which rule sets the foveal grid size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -335,6 +335,35 @@ pub fn sample_geometry(view: &View, fw: usize, fh: usize) -> (Vec<Option<DVec3>>
         })
         .collect();
     cells.into_iter().unzip()
+}
+
+/// Pixels per degree at each foveal cell of a `fw` × `fh` grid over a `w` × `h` picture, row-major:
+/// what the acuity filter (eq 15) compares the eye's resolution with. From the angle between the
+/// directions of neighbouring pixels there (mean of both axes); cells outside
+/// the projection take the mean of the others.
+pub fn pixels_per_degree(view: &View, w: usize, h: usize, fw: usize, fh: usize) -> Vec<f64> {
+    let (dx, dy) = (0.5 / w.max(1) as f64, 0.5 / h.max(1) as f64);
+    let angle = |a: Option<DVec3>, b: Option<DVec3>| -> Option<f64> {
+        Some(a?.dot(b?).clamp(-1.0, 1.0).acos().to_degrees())
+    };
+    let ppd: Vec<Option<f64>> = (0..fw * fh)
+        .into_par_iter()
+        .map(|k| {
+            let x = ((k % fw) as f64 + 0.5) / fw as f64;
+            let y = 1.0 - ((k / fw) as f64 + 0.5) / fh as f64;
+            let ah = angle(view.direction(x - dx, y), view.direction(x + dx, y))?;
+            let av = angle(view.direction(x, y - dy), view.direction(x, y + dy))?;
+            let mean = 0.5 * (ah + av);
+            (mean > 0.0).then(|| 1.0 / mean)
+        })
+        .collect();
+    let known: Vec<f64> = ppd.iter().flatten().copied().collect();
+    let fallback = if known.is_empty() {
+        w.max(h) as f64 / view.horiz.max(1e-9)
+    } else {
+        known.iter().sum::<f64>() / known.len() as f64
+    };
+    ppd.into_iter().map(|p| p.unwrap_or(fallback)).collect()
 }
 
 #[cfg(test)]

@@ -13,8 +13,8 @@ use std::f64::consts::PI;
 pub const FOVEAL_DIAMETER: f64 = PI / 180.0;
 
 /// How the picture plane maps to directions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "lowercase"))]
 pub enum Projection {
     /// RADIANCE `-vtv`: a pinhole camera.
     Perspective,
@@ -190,8 +190,8 @@ impl ViewOptions {
 }
 
 /// How the view of a picture was arrived at, for the report and `--explain`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize), serde(rename_all = "kebab-case"))]
 pub enum ViewSource {
     /// From the picture's `VIEW=` header and/or `--view`, `--fov`, `--projection`.
     Given,
