@@ -16,8 +16,8 @@ use vismatch::io::{
     WriteOptions,
 };
 use vismatch::pipeline::{
-    census, fovea::FovealImage, luminance_coefficients, lut::PixelScale, map_pixels, output_space,
-    run, Config, Effect, GamutClip, Mapping, RunOptions, Target, View, ViewOptions,
+    census, fovea::FovealImage, luminance_coefficients, lut::PixelScale, map_picture, output_space,
+    run, Config, Effect, Mapping, Pending, RunOptions, Target, View, ViewOptions,
 };
 
 const W: usize = 4096;
@@ -52,7 +52,7 @@ fn stages(c: &mut Criterion) {
     let info = PictureInfo::new(PictureFormat::RadianceRgbe);
     let pic = HdrPicture { pixels: pixels.clone(), info: info.clone() };
     let config = Config::default();
-    let coef = luminance_coefficients(&pic, &config);
+    let coef = luminance_coefficients(&pic.info, &config);
     let v = view();
     let fsize = vismatch::pipeline::fovea::foveal_size(
         &v,
@@ -104,24 +104,18 @@ fn stages(c: &mut Criterion) {
         });
     }
     for target in [Target::Srgb, Target::Native] {
-        let (m, _, lum_out) =
+        // The map pass as the run calls it, with no effect pending.
+        let output =
             output_space(info.encoding, vismatch::io::Primaries::RADIANCE, target).expect("space");
-        g.bench_with_input(
-            BenchmarkId::new("map", format!("{target:?}")),
-            &target,
-            |b, &target| {
-                let clip = match target {
-                    Target::Srgb => GamutClip::TowardGrey(lum_out),
-                    Target::Native => GamutClip::None,
-                };
-                let scale = PixelScale::new(&mapping, &display, coef.iter().sum(), false);
-                b.iter_batched(
-                    || pixels.clone(),
-                    |mut p| map_pixels(&mut p, &lum, &scale, &m, clip),
-                    criterion::BatchSize::LargeInput,
-                )
-            },
-        );
+        let c = coef.map(vismatch::core::cast::to_f32);
+        g.bench_with_input(BenchmarkId::new("map", format!("{target:?}")), &target, |b, _| {
+            let scale = PixelScale::new(&mapping, &display, coef.iter().sum(), false);
+            b.iter_batched(
+                || pixels.clone(),
+                |mut p| map_picture(&mut p, &Pending::default(), c, &scale, &output),
+                criterion::BatchSize::LargeInput,
+            )
+        });
     }
     for (name, effect) in [("effects-off", Effect::Off), ("effects-on", Effect::On)] {
         let config = Config { veil: effect, acuity: effect, color: effect, ..Config::default() };

@@ -214,7 +214,7 @@ fn veil_map(
     sum: VeilSum,
     deg: f64,
 ) -> (Vec<[f32; 3]>, f64) {
-    let coef = luminance_coefficients(pic, &Config::default());
+    let coef = luminance_coefficients(&pic.info, &Config::default());
     let size = foveal_size_at(view, pic.width(), pic.height(), FoveaRule::Paper, deg);
     let f = FovealImage::new(pic.pixels.view(), view, size, coef);
     let params = VeilParams { weight: w, ..VeilParams::PAPER };

@@ -13,12 +13,12 @@
 //!
 //! ```
 //! use vismatch::io::{read_picture, Limits};
-//! use vismatch::pipeline::{run, Config, RunOptions, Target};
+//! use vismatch::pipeline::{run, Config, OperatorKind, RunOptions, Target};
 //!
 //! let pic = read_picture("tests/data/valid/sunny-office.hdr".as_ref(), &Limits::default())?;
 //! let out = run(pic, &Config::default(), Target::Srgb, RunOptions::default())?;
 //! // The sunny office needs compression, and its 1000:1 range calls for the veil.
-//! assert_eq!(out.report.contrast.operator, "histogram");
+//! assert_eq!(out.report.contrast.operator, OperatorKind::Histogram);
 //! assert!(out.report.effects.veil.applied);
 //! assert!(out.pixels.iter().all(|v| (0.0..=1.0).contains(v)));
 //! # Ok::<(), Box<dyn std::error::Error>>(())

@@ -7,7 +7,9 @@
 use crate::corpus::{data_dir, HOT_PIXELS};
 use ndarray::Array3;
 use vismatch::io::{read_picture, HdrPicture, Limits, PictureFormat, PictureInfo};
-use vismatch::pipeline::{run, Config, Effect, Projection, Rendered, RunOptions, Target};
+use vismatch::pipeline::{
+    run, Config, Effect, OperatorKind, Projection, Rendered, RunOptions, Target,
+};
 
 /// A corpus picture from `tests/data/valid`.
 fn load(name: &str) -> HdrPicture {
@@ -48,7 +50,7 @@ fn ward_scale(lw: f64) -> f64 {
 fn all_black_stays_black_and_says_so() {
     let r = render("black.hdr", &Config::default());
     assert!(r.pixels.iter().all(|&x| x == 0.0), "black in, black out");
-    assert_eq!(r.report.contrast.operator, "black", "no mapping for nothing visible");
+    assert_eq!(r.report.contrast.operator, OperatorKind::Black, "no mapping for nothing visible");
     assert!(r.report.mapping.is_empty(), "no bins");
 }
 
@@ -230,7 +232,7 @@ fn a_single_populated_bin_needs_no_compression() {
     let lw = world(&p, 0, 15);
     let r = map(p, &no_veil(), Target::Native);
     assert!(r.report.contrast.linear_fallback, "one bin: trimmed away, linear operator");
-    assert_eq!(r.report.contrast.operator, "linear", "linear");
+    assert_eq!(r.report.contrast.operator, OperatorKind::Linear, "linear");
     let want = ward_scale(lw) * lw / 100.0;
     for y in 0..8 {
         assert_eq!(v(&r, y, 3), 0.0, "black stays black");
@@ -250,7 +252,7 @@ fn a_scene_above_pcond_top_is_mapped_by_the_paper_and_black_under_pcond() {
     // near-black uniform picture (docs/robustness.md), and --compat pcond a black one.
     let pcond = Config { compat: vismatch::pipeline::Compat::Pcond, ..Config::default() };
     let r = map(p, &pcond, Target::Native);
-    assert_eq!(r.report.contrast.operator, "black", "nothing inside pcond's histogram");
+    assert_eq!(r.report.contrast.operator, OperatorKind::Black, "nothing inside pcond's histogram");
     assert!(r.pixels.iter().all(|&x| x == 0.0), "black");
 }
 

@@ -4,7 +4,9 @@
 use crate::util::*;
 use ndarray::Array3;
 use vismatch::io::{HdrPicture, PictureFormat, PictureInfo};
-use vismatch::pipeline::{run, Config, Contrast, Effect, Rendered, RunOptions, Target};
+use vismatch::pipeline::{
+    run, Config, Contrast, Effect, OperatorKind, Rendered, RunOptions, Target,
+};
 
 fn info(view: Option<&str>) -> PictureInfo {
     let mut i = PictureInfo::new(PictureFormat::RadianceRgbe);
@@ -32,7 +34,7 @@ fn y(r: &Rendered, row: usize, col: usize) -> f32 {
 fn constant_field_uses_linear_operator_at_mid_display() {
     let r = map(constant(40, 30, 50.0), &Config::default(), Target::Srgb);
     assert!(r.report.contrast.linear_fallback, "a constant field fits any display");
-    assert_eq!(r.report.contrast.operator, "linear", "linear operator");
+    assert_eq!(r.report.contrast.operator, OperatorKind::Linear, "linear operator");
     // Human ceiling: Ward's factor ΔLt(√(Ldmin·Ldmax))/ΔLt(Lw) maps 50 cd/m² to
     // a display luminance; the output is uniform and strictly inside (0, 1).
     let v = y(&r, 10, 10);
@@ -47,7 +49,7 @@ fn constant_field_uses_linear_operator_at_mid_display() {
 #[test]
 fn window_scene_keeps_detail_in_room_and_view() {
     let r = map(window_scene(160, 120, 20.0, 5000.0), &Config::default(), Target::Srgb);
-    assert_eq!(r.report.contrast.operator, "histogram", "needs compression");
+    assert_eq!(r.report.contrast.operator, OperatorKind::Histogram, "needs compression");
     // Mid-wall and window: neighbouring texture squares stay distinguishable.
     // (The darkest samples map to Ldmin, i.e. black, by construction of eq 4.)
     let (wall_a, wall_b) = (y(&r, 100, 40), y(&r, 100, 48));

@@ -13,8 +13,8 @@ use vismatch::glare::{veil, VeilParams, VeilWeight};
 use vismatch::io::{HdrPicture, PictureFormat, PictureInfo};
 use vismatch::pipeline::fovea::sample_geometry;
 use vismatch::pipeline::{
-    run, Compat, Config, Contrast, Effect, Projection, Rendered, RunOptions, Target, View,
-    ViewOptions,
+    run, Compat, Config, Contrast, Effect, OperatorKind, Projection, Rendered, RunOptions, Target,
+    View, ViewOptions,
 };
 
 /// `PROPTEST_CASES` when set, else `default`.
@@ -122,7 +122,7 @@ proptest! {
         let mut last = 0.0;
         for &[lw, ld] in &r.report.mapping {
             prop_assert!(lw.is_finite() && ld.is_finite(), "mapping ({}, {})", lw, ld);
-            if r.report.contrast.operator == "histogram" {
+            if r.report.contrast.operator == OperatorKind::Histogram {
                 prop_assert!(ld >= lo * (1.0 - 1e-12) && ld <= hi * (1.0 + 1e-12), "Ld {} outside [{}, {}]", ld, lo, hi);
                 prop_assert!(ld >= last, "mapping not monotonic at {}", lw);
             }

@@ -208,31 +208,8 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
     }
     report.timings_ms.total = Some(ms_since(start));
     if hi.explain {
-        let r = &*report;
-        eprintln!(
-            "vismatch: {} {}x{} ({}), {} view {:.1}°x{:.1}°, fovea {}x{}",
-            r.input.path,
-            r.input.width,
-            r.input.height,
-            r.input.format,
-            r.input.projection,
-            r.input.fov_deg[0],
-            r.input.fov_deg[1],
-            r.fovea.width,
-            r.fovea.height
-        );
-        let rule = match r.contrast.compat {
-            vismatch_pipeline::Compat::Paper => {
-                "auto skips an effect when it would change no pixel of the 8-bit output by \
-                 more than 1 code value"
-            }
-            vismatch_pipeline::Compat::Pcond => "auto follows pcond's rules",
-        };
-        let analysis =
-            r.timings_ms.analysis.map_or(String::new(), |t| format!("; analysis {t:.1} ms"));
-        eprintln!("vismatch: plan: {} ({rule}{analysis})", r.effects.summary());
-        for d in &r.decisions {
-            eprintln!("vismatch: {d}");
+        for line in report.explain() {
+            eprintln!("vismatch: {line}");
         }
     }
     if let Some(j) = &hi.json {

@@ -39,7 +39,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use vismatch_io::{read_picture, write_picture, Limits, OutputFormat, Primaries, WriteOptions};
 use vismatch_pipeline::{
-    run, Config, Effect, Fixations, PipelineError, RunOptions, Target, WHITE_EFFICACY,
+    run, Config, Effect, Fixations, OperatorKind, PipelineError, RunOptions, Target, WHITE_EFFICACY,
 };
 
 /// pcond's usage line, with the options vismatch supports.
@@ -527,7 +527,7 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
     }
     let report = &rendered.report;
     if let (true, Some(scale)) =
-        (report.contrast.operator == "linear", report.contrast.linear_scale)
+        (report.contrast.operator == OperatorKind::Linear, report.contrast.linear_scale)
     {
         // pcond records `inpexp * scalef`, its display value per original
         // (EXPOSURE 1) picture value: Ld/Lw · 179 / Ldmax.

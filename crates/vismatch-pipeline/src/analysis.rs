@@ -1,7 +1,7 @@
 //! Scene analysis for `auto` effects in the paper mode: decide each human-vision effect by what
 //! it would visibly do to the output, in 8-bit sRGB code values, and say why.
 //!
-//! pcond's `check2do` rules (kept for `--compat pcond` in [`crate::effects`]) look at the
+//! pcond's `check2do` rules (kept for `--compat pcond` in [`crate::pcond_rules`]) look at the
 //! scene's range and its 5th-percentile luminance. They simulate a veil on every scene wider
 //! than 90:1, whether or not a bright source is near anything dark, and miss the blur and the
 //! colour loss of a dark region smaller than 5% of the view. Here each effect is predicted
@@ -22,23 +22,16 @@
 //! - **Colour** (eq 13, §5.2): no adaptation sample below the top of the mesopic range means no
 //!   change at all; otherwise the ramp runs and its code change is measured, kept when applied.
 
-use crate::census::pixel_luminance;
-use crate::effects::{EffectDecision, Prediction};
+use crate::census::{pixel_luminance, CellStats};
+use crate::decision::{EffectDecision, Prediction};
 use crate::fovea::FovealImage;
-use crate::num::to_f32;
-use crate::operator::PixelMap;
+use crate::map_pass::PixelMap;
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
+use vismatch_core::cast::{floor_index, to_f32};
 use vismatch_histogram::DisplayRange;
 
-/// The visibility threshold, in 8-bit sRGB code values: an effect whose predicted change stays
-/// at or below one code value is skipped. One code is the smallest change an 8-bit output can
-/// carry, and it is below the display viewer's own threshold everywhere on the display: the
-/// Table 1 JND ΔLt(Ld) at the display luminance Ld, expressed in code values, is at least
-/// [`MIN_DISPLAY_JND_CODES`] on the default 1-100 cd/m² display (each reason states it at the
-/// level concerned). Skipping below it keeps the promise of the tests: forcing a skipped effect
-/// on moves no pixel by more than rounding.
-pub const VISIBLE_STEP_CODES: f64 = 1.0;
+pub use crate::decision::VISIBLE_STEP_CODES;
 
 /// The smallest Table 1 JND on the default display (Ldmax 100 cd/m², range 100:1), in 8-bit
 /// sRGB code values: ΔLt(Ld)/(Ldmax − Ldmin) through the sRGB encoding (a step down where a
@@ -78,7 +71,7 @@ fn code(v: f64) -> f64 {
     }
     let t = code_table();
     let x = v.min(1.0) * (CODE_TABLE - 1) as f64;
-    let i = crate::num::floor_index(x).min(CODE_TABLE - 2);
+    let i = floor_index(x).min(CODE_TABLE - 2);
     let f = x - i as f64;
     t[i] + f * (t[i + 1] - t[i])
 }
@@ -94,105 +87,6 @@ pub(crate) fn display_jnd_codes(v: f64, display: &DisplayRange) -> f64 {
         code(v + dv) - code(v)
     } else {
         code(v) - code(v - dv)
-    }
-}
-
-/// Per foveal (box-filter) cell: the darkest and brightest pixel luminance (min > max for a
-/// cell no pixel falls in) and the largest ratio of an output channel to the output luminance
-/// (how far a saturated colour's brightest channel runs ahead of its luminance).
-pub(crate) struct CellStats {
-    min: Vec<f64>,
-    max: Vec<f64>,
-    sat: Vec<f64>,
-}
-
-/// What [`luminances_with_cells`] needs to gather [`CellStats`]: the foveal grid, the matrix to
-/// linear sRGB and `k`, the luminance of raw white.
-pub(crate) struct CellGrid {
-    pub(crate) fw: usize,
-    pub(crate) fh: usize,
-    pub(crate) to_srgb: [[f64; 3]; 3],
-    pub(crate) k: f64,
-}
-
-/// The per-pixel luminance ([`crate::census::luminances`]) and, in the same pass over the
-/// picture, the [`CellStats`] of `grid`: the veil decision's statistics cost no pass of their
-/// own. Cells are bands of whole rows (a pixel belongs to the cell its centre falls in), each
-/// band computed by one thread, so the result does not depend on the thread count.
-pub(crate) fn luminances_with_cells(
-    pixels: &Array3<f32>,
-    coef: [f64; 3],
-    grid: &CellGrid,
-) -> (Vec<f32>, CellStats) {
-    let (h, w, _) = pixels.dim();
-    let (fw, fh) = (grid.fw, grid.fh);
-    let c = crate::census::coef_f32(coef);
-    let cell_of = |p: usize, n: usize, g: usize| -> usize {
-        crate::num::floor_index((p as f64 + 0.5) * g as f64 / n as f64).min(g - 1)
-    };
-    let cols: Vec<usize> = (0..w).map(|x| cell_of(x, w, fw)).collect();
-    let mut lum = vec![0.0f32; h * w];
-    let std = pixels.as_standard_layout();
-    let data = std.as_slice().unwrap_or(&[]);
-    // Each band's rows, its slice of `lum` and of the pixels (cell_of is monotonic in y).
-    let mut bands: Vec<(std::ops::Range<usize>, &mut [f32])> = Vec::new();
-    let mut rest: &mut [f32] = &mut lum;
-    let mut y0 = 0;
-    for cy in 0..fh {
-        let mut y1 = y0;
-        while y1 < h && cell_of(y1, h, fh) == cy {
-            y1 += 1;
-        }
-        let (band, tail) = std::mem::take(&mut rest).split_at_mut((y1 - y0) * w);
-        bands.push((y0..y1, band));
-        rest = tail;
-        y0 = y1;
-    }
-    let flat: Vec<(f64, f64, f64)> = bands
-        .into_par_iter()
-        .flat_map_iter(|(ys, band)| {
-            let mut acc = vec![(f64::INFINITY, 0.0f64, 1.0f64); fw];
-            for (y, lrow) in ys.zip(band.chunks_exact_mut(w.max(1))) {
-                let row = &data[y * w * 3..(y + 1) * w * 3];
-                for ((l_out, px), &cx) in lrow.iter_mut().zip(row.chunks_exact(3)).zip(&cols) {
-                    let px = [px[0], px[1], px[2]];
-                    let l32 = crate::census::pixel_luminance(px, c);
-                    *l_out = l32;
-                    cell_add(&mut acc[cx], px, f64::from(l32), grid);
-                }
-            }
-            acc
-        })
-        .collect();
-    let stats = CellStats {
-        // A cell no pixel falls in (a grid larger than a tiny picture) keeps min > max.
-        min: flat.iter().map(|c| c.0).collect(),
-        max: flat.iter().map(|c| c.1).collect(),
-        sat: flat.iter().map(|c| c.2).collect(),
-    };
-    (lum, stats)
-}
-
-/// One pixel of [`luminances_with_cells`] into its cell's (min, max, saturation).
-#[inline]
-fn cell_add(a: &mut (f64, f64, f64), px: [f32; 3], l: f64, grid: &CellGrid) {
-    a.0 = a.0.min(l);
-    a.1 = a.1.max(l);
-    if l > 0.0 {
-        let rgb = px.map(|v| f64::from(v.max(0.0)));
-        let m = &grid.to_srgb;
-        let top = (0..3)
-            .map(|i| m[i][0] * rgb[0] + m[i][1] * rgb[1] + m[i][2] * rgb[2])
-            .fold(0.0f64, f64::max);
-        // Most pixels cannot raise the cell's saturation: skip the division for them. The
-        // margin covers the rounding of the product, so the maximum is that of the quotients.
-        let num = top * grid.k;
-        if num >= a.2 * l * (1.0 - 1e-9) {
-            let s = num / l;
-            if s.is_finite() {
-                a.2 = a.2.max(s);
-            }
-        }
     }
 }
 
@@ -442,6 +336,20 @@ where
     out
 }
 
+/// Said of figures measured on some rows only.
+pub(crate) fn sampled_note(sampled: bool) -> String {
+    if sampled {
+        format!(", measured on every {MEASURE_ROW_STRIDE}th row")
+    } else {
+        String::new()
+    }
+}
+
+/// `part` of `whole`, percent (0 of nothing).
+pub(crate) fn percent(part: usize, whole: usize) -> f64 {
+    100.0 * part as f64 / whole.max(1) as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -459,19 +367,17 @@ mod tests {
     /// Through a linear mapping where raw 0.1 (17.9 cd/m²) shows at display value 0.179.
     fn with_probe(f: impl FnOnce(&PixelMap<'_>)) {
         let display = DisplayRange::new(100.0, 100.0).unwrap();
-        let mapping = crate::operator::Mapping::Linear(
+        let mapping = crate::mapping::Mapping::Linear(
             vismatch_histogram::LinearOperator::with_scale(1.0, &display).unwrap(),
         );
         let coef = [0.265 * 179.0, 0.670 * 179.0, 0.065 * 179.0];
         let lum_out = [0.2126, 0.7152, 0.0722];
-        let m = PixelMap::new(
-            &mapping,
-            &display,
-            coef,
-            &crate::display::IDENTITY,
-            lum_out,
-            crate::operator::Target::Srgb,
-        );
+        let output = crate::plan::OutputSpace {
+            matrix: crate::display::IDENTITY,
+            primaries: vismatch_io::Primaries::SRGB,
+            clip: crate::plan::GamutClip::TowardGrey(lum_out),
+        };
+        let m = PixelMap::new(&mapping, &display, coef.iter().sum(), &output);
         f(&m);
     }
 

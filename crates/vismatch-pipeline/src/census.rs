@@ -9,9 +9,12 @@
 //! turning into a black hole. Pixels are counted before repair, so the report
 //! says how many were touched; `strict` refuses them instead.
 
-use crate::num::{floor_index, to_f32};
+use crate::error::PipelineError;
+use crate::plan::Plan;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
+use std::time::Instant;
+use vismatch_core::cast::{floor_index, to_f32};
 
 /// What the census found, before repair.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -23,6 +26,17 @@ pub struct Census {
 }
 
 impl Census {
+    /// The decision note on repaired pixels, if any were.
+    pub fn repair_note(&self) -> Option<String> {
+        (!self.is_clean()).then(|| {
+            format!(
+                "repaired {} non-finite and {} negative pixels (NaN, -inf and negatives to 0, \
+                 +inf to the channel's largest finite value)",
+                self.nonfinite_pixels, self.negative_pixels
+            )
+        })
+    }
+
     /// True when every pixel was already finite and non-negative.
     pub fn is_clean(&self) -> bool {
         self.nonfinite_pixels == 0 && self.negative_pixels == 0
@@ -250,6 +264,166 @@ fn select_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
         // Both below 2¹⁶: the key fits.
         key_value(u32::try_from((hi << 16) | lo).unwrap_or(u32::MAX))
     })
+}
+
+/// Per foveal (box-filter) cell: the darkest and brightest pixel luminance (min > max for a
+/// cell no pixel falls in) and the largest ratio of an output channel to the output luminance
+/// (how far a saturated colour's brightest channel runs ahead of its luminance).
+pub(crate) struct CellStats {
+    pub(crate) min: Vec<f64>,
+    pub(crate) max: Vec<f64>,
+    pub(crate) sat: Vec<f64>,
+}
+
+/// What [`luminances_with_cells`] needs to gather [`CellStats`]: the foveal grid, the matrix to
+/// linear sRGB and `k`, the luminance of raw white.
+pub(crate) struct CellGrid {
+    pub(crate) fw: usize,
+    pub(crate) fh: usize,
+    pub(crate) to_srgb: [[f64; 3]; 3],
+    pub(crate) k: f64,
+}
+
+impl CellGrid {
+    /// The plan's foveal grid, its sRGB output path and its white.
+    pub(crate) fn of(plan: &Plan) -> Self {
+        let (fw, fh) = plan.fovea_size;
+        CellGrid { fw, fh, to_srgb: plan.srgb.matrix, k: plan.white_luminance() }
+    }
+}
+
+/// The per-pixel luminance ([`luminances`]) and, in the same pass over the
+/// picture, the [`CellStats`] of `grid`: the veil decision's statistics cost no pass of their
+/// own. Cells are bands of whole rows (a pixel belongs to the cell its centre falls in), each
+/// band computed by one thread, so the result does not depend on the thread count.
+pub(crate) fn luminances_with_cells(
+    pixels: &Array3<f32>,
+    coef: [f64; 3],
+    grid: &CellGrid,
+) -> (Vec<f32>, CellStats) {
+    let (h, w, _) = pixels.dim();
+    let (fw, fh) = (grid.fw, grid.fh);
+    let c = coef_f32(coef);
+    let cell_of = |p: usize, n: usize, g: usize| -> usize {
+        floor_index((p as f64 + 0.5) * g as f64 / n as f64).min(g - 1)
+    };
+    let cols: Vec<usize> = (0..w).map(|x| cell_of(x, w, fw)).collect();
+    let mut lum = vec![0.0f32; h * w];
+    let std = pixels.as_standard_layout();
+    let data = std.as_slice().unwrap_or(&[]);
+    // Each band's rows, its slice of `lum` and of the pixels (cell_of is monotonic in y).
+    let mut bands: Vec<(std::ops::Range<usize>, &mut [f32])> = Vec::new();
+    let mut rest: &mut [f32] = &mut lum;
+    let mut y0 = 0;
+    for cy in 0..fh {
+        let mut y1 = y0;
+        while y1 < h && cell_of(y1, h, fh) == cy {
+            y1 += 1;
+        }
+        let (band, tail) = std::mem::take(&mut rest).split_at_mut((y1 - y0) * w);
+        bands.push((y0..y1, band));
+        rest = tail;
+        y0 = y1;
+    }
+    let flat: Vec<(f64, f64, f64)> = bands
+        .into_par_iter()
+        .flat_map_iter(|(ys, band)| {
+            let mut acc = vec![(f64::INFINITY, 0.0f64, 1.0f64); fw];
+            for (y, lrow) in ys.zip(band.chunks_exact_mut(w.max(1))) {
+                let row = &data[y * w * 3..(y + 1) * w * 3];
+                for ((l_out, px), &cx) in lrow.iter_mut().zip(row.chunks_exact(3)).zip(&cols) {
+                    let px = [px[0], px[1], px[2]];
+                    let l32 = pixel_luminance(px, c);
+                    *l_out = l32;
+                    cell_add(&mut acc[cx], px, f64::from(l32), grid);
+                }
+            }
+            acc
+        })
+        .collect();
+    let stats = CellStats {
+        // A cell no pixel falls in (a grid larger than a tiny picture) keeps min > max.
+        min: flat.iter().map(|c| c.0).collect(),
+        max: flat.iter().map(|c| c.1).collect(),
+        sat: flat.iter().map(|c| c.2).collect(),
+    };
+    (lum, stats)
+}
+
+/// One pixel of [`luminances_with_cells`] into its cell's (min, max, saturation).
+#[inline]
+fn cell_add(a: &mut (f64, f64, f64), px: [f32; 3], l: f64, grid: &CellGrid) {
+    a.0 = a.0.min(l);
+    a.1 = a.1.max(l);
+    if l > 0.0 {
+        let rgb = px.map(|v| f64::from(v.max(0.0)));
+        let m = &grid.to_srgb;
+        let top = (0..3)
+            .map(|i| m[i][0] * rgb[0] + m[i][1] * rgb[1] + m[i][2] * rgb[2])
+            .fold(0.0f64, f64::max);
+        // Most pixels cannot raise the cell's saturation: skip the division for them. The
+        // margin covers the rounding of the product, so the maximum is that of the quotients.
+        let num = top * grid.k;
+        if num >= a.2 * l * (1.0 - 1e-9) {
+            let s = num / l;
+            if s.is_finite() {
+                a.2 = a.2.max(s);
+            }
+        }
+    }
+}
+
+/// What the census pass gives the stages after it.
+pub(crate) struct CensusStage {
+    /// The picture, bad pixels repaired, in standard layout.
+    pub(crate) pixels: Array3<f32>,
+    /// How many pixels were repaired.
+    pub(crate) census: Census,
+    /// Each pixel's luminance as read, cd/m².
+    pub(crate) lum: Vec<f32>,
+    /// The cells' statistics for the `auto` veil decision, when it needs them.
+    pub(crate) cells: Option<CellStats>,
+    /// Luminance statistics of the picture as read.
+    pub(crate) stats: LuminanceStats,
+    /// Milliseconds.
+    pub(crate) ms: f64,
+}
+
+/// The census stage: repair (or, `strict`, refuse) bad pixels, then per-pixel luminance, its
+/// statistics and, with `with_cells`, the per-cell figures the `auto` veil decision reads, all
+/// in one pass over the picture.
+pub(crate) fn stage(
+    pixels: Array3<f32>,
+    plan: &Plan,
+    with_cells: bool,
+    strict: bool,
+) -> Result<CensusStage, PipelineError> {
+    let t = Instant::now();
+    let mut pixels = pixels;
+    if !pixels.is_standard_layout() {
+        // Every pass below reads rows as flat slices.
+        pixels = pixels.as_standard_layout().into_owned();
+    }
+    let census = if strict {
+        let c = census(pixels.view());
+        if !c.is_clean() {
+            return Err(PipelineError::BadPixels {
+                nonfinite: c.nonfinite_pixels,
+                negative: c.negative_pixels,
+            });
+        }
+        c
+    } else {
+        repair(&mut pixels)
+    };
+    let (lum, cells) = if with_cells {
+        let (lum, cells) = luminances_with_cells(&pixels, plan.coef, &CellGrid::of(plan));
+        (lum, Some(cells))
+    } else {
+        (luminances(pixels.view(), plan.coef), None)
+    };
+    let stats = stats(&lum);
+    Ok(CensusStage { pixels, census, lum, cells, stats, ms: crate::report::ms_since(t) })
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@
 //! ```
 //! use ndarray::Array3;
 //! use vismatch_io::{HdrPicture, PictureFormat, PictureInfo};
-//! use vismatch_pipeline::{run, Config, RunOptions, Target};
+//! use vismatch_pipeline::{run, Config, OperatorKind, RunOptions, Target};
 //!
 //! // A log ramp from 1 to 10 000 cd/m² across the picture, in RADIANCE units.
 //! let pixels = Array3::<f32>::from_shape_fn((60, 200, 3), |(_, x, _)| {
@@ -26,30 +26,44 @@
 //! let info = PictureInfo::new(PictureFormat::RadianceRgbe);
 //! let out = run(HdrPicture { pixels, info }, &Config::default(), Target::Srgb, RunOptions::default())?;
 //! // 10⁴:1 does not fit a 100:1 display: the histogram adjustment compresses it.
-//! assert_eq!(out.report.contrast.operator, "histogram");
+//! assert_eq!(out.report.contrast.operator, OperatorKind::Histogram);
 //! // Brighter in the world is brighter on the display, and nothing goes black.
 //! let (dark, bright) = (out.pixels[[30, 10, 1]], out.pixels[[30, 190, 1]]);
 //! assert!(bright > dark && dark > 0.0);
 //! # Ok::<(), vismatch_pipeline::PipelineError>(())
 //! ```
 
+mod acuity;
 pub mod analysis;
 pub mod census;
+mod colour;
 pub mod config;
+mod context;
+mod counting;
+pub mod decision;
 pub mod display;
-pub mod effects;
+mod error;
 pub mod lut;
-mod num;
-mod operator;
+pub mod map_pass;
+pub mod mapping;
+pub mod pcond_rules;
+mod picture;
+pub mod plan;
 pub mod points;
 pub mod report;
-mod stages;
+pub mod rules;
+mod run;
+mod veil;
 
 pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING};
-pub use operator::{
-    luminance_coefficients, map_pixels, output_space, run, GamutClip, Mapping, PipelineError,
-    Rendered, RunOptions, Target, WHITE_EFFICACY,
+pub use error::PipelineError;
+pub use map_pass::{map_picture, Pending};
+pub use mapping::{Mapping, OperatorKind};
+pub use plan::{
+    luminance_coefficients, output_space, GamutClip, OutputSpace, Plan, Target, WHITE_EFFICACY,
 };
 pub use report::Report;
+pub use rules::Rules;
+pub use run::{run, Rendered, RunOptions};
 pub use vismatch_view::{fovea, view};
 pub use vismatch_view::{Projection, View, ViewOptions};

@@ -11,7 +11,7 @@
 //! tests below); an 8-bit sRGB step is 4·10⁻³ at white and larger below. Hand-written: no
 //! crate tabulates a function by float bits.
 
-use crate::operator::Mapping;
+use crate::mapping::Mapping;
 use vismatch_histogram::DisplayRange;
 
 /// Mantissa bits kept in the table index: 2⁸ entries per octave.

@@ -158,7 +158,8 @@ mod tests {
         let flipped = ScanOrder { bottom_to_top: true, ..ScanOrder::default() };
         let up = pcond_point_samples(&lum, w, h, flipped, 20);
         for (a, b) in std.iter().zip(&up) {
-            let (ia, ib) = (crate::num::floor_index(*a), crate::num::floor_index(*b));
+            let (ia, ib) =
+                (vismatch_core::cast::floor_index(*a), vismatch_core::cast::floor_index(*b));
             let (ra, ca) = (ia / w, ia % w);
             let (rb, cb) = (ib / w, ib % w);
             assert_eq!((rb, cb), (h - 1 - ra, ca), "sample {a} mirrored to {b}");

@@ -1,9 +1,13 @@
 //! The run's report: what was read, what was decided and why, and how long
 //! each stage took (the `--json` contract of DESIGN §3).
 
-use crate::census::LuminanceStats;
-use crate::config::{Compat, Contrast};
+use crate::census::{Census, LuminanceStats};
+use crate::config::{Compat, Config};
+use crate::decision::EffectsPlan;
+use crate::mapping::{Mapping, MappingChoice, OperatorKind};
+use crate::plan::Plan;
 use serde::Serialize;
+use vismatch_histogram::LogHistogram;
 
 /// The whole report.
 #[derive(Clone, Debug, Serialize)]
@@ -19,13 +23,16 @@ pub struct Report {
     /// The display.
     pub display: DisplayReport,
     /// Each human-vision effect: requested, applied, and why.
-    pub effects: crate::effects::EffectsPlan,
+    pub effects: EffectsPlan,
     /// `[world cd/m², display cd/m²]` at each histogram bin centre.
     pub mapping: Vec<[f64; 2]>,
     /// Milliseconds per stage; stages that did not run are absent.
     pub timings_ms: Timings,
     /// The decisions in plain words, in the order they were made.
     pub decisions: Vec<String>,
+    /// How `auto` decided, in words ([`crate::rules::Rules::auto_rule`]).
+    #[serde(skip)]
+    pub auto_rule: String,
 }
 
 /// The input picture.
@@ -78,7 +85,7 @@ pub struct ContrastReport {
     /// Which operator mapped the picture: "histogram", "linear", or "black" when no sample
     /// lies inside the histogram's range (an all-black picture; under pcond's rules also one
     /// entirely above its 10⁷ cd/m² top).
-    pub operator: &'static str,
+    pub operator: OperatorKind,
     /// True when the linear operator replaced the histogram adjustment
     /// because the scene fits the display or needed no compression.
     pub linear_fallback: bool,
@@ -96,15 +103,24 @@ pub struct ContrastReport {
 }
 
 impl ContrastReport {
-    pub(crate) fn new(contrast: Contrast, compat: Compat, bins: usize) -> Self {
+    /// The contrast facts of `choice` for `histogram` (`None`: nothing visible, black).
+    pub(crate) fn new(
+        config: &Config,
+        compat: Compat,
+        histogram: Option<&LogHistogram>,
+        choice: &MappingChoice,
+    ) -> Self {
         ContrastReport {
-            ceiling: contrast.name(),
-            operator: "histogram",
-            linear_fallback: false,
-            iterations: 0,
-            bins,
-            histogram_range: [0.0, 0.0],
-            linear_scale: None,
+            ceiling: config.contrast.name(),
+            operator: choice.mapping.kind(),
+            linear_fallback: choice.linear_fallback,
+            iterations: choice.iterations,
+            bins: config.bins,
+            histogram_range: histogram.map_or([0.0, 0.0], |h| [h.bw_min().exp(), h.bw_max().exp()]),
+            linear_scale: match &choice.mapping {
+                Mapping::Linear(op) => Some(op.scale()),
+                _ => None,
+            },
             compat,
         }
     }
@@ -145,6 +161,73 @@ pub struct Timings {
     pub write: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub total: Option<f64>,
+}
+
+impl Report {
+    /// The report of a run from what its stages returned.
+    #[allow(clippy::too_many_arguments, reason = "one argument per stage that reports")]
+    pub(crate) fn assemble(
+        plan: &Plan,
+        config: &Config,
+        census: &Census,
+        stats: LuminanceStats,
+        effects: EffectsPlan,
+        contrast: ContrastReport,
+        mapping: Vec<[f64; 2]>,
+        timings_ms: Timings,
+        decisions: Vec<String>,
+        auto_rule: String,
+    ) -> Self {
+        Report {
+            input: InputReport {
+                path: String::new(),
+                width: plan.width,
+                height: plan.height,
+                format: plan.format,
+                projection: plan.view.projection.name(),
+                fov_deg: [plan.view.horiz, plan.view.vert],
+                view_source: plan.view_source,
+                luminance_per_unit: plan.white_luminance(),
+            },
+            luminance: LuminanceReport {
+                stats,
+                nonfinite_pixels: census.nonfinite_pixels,
+                negative_pixels: census.negative_pixels,
+            },
+            fovea: FoveaReport { width: plan.fovea_size.0, height: plan.fovea_size.1 },
+            contrast,
+            display: DisplayReport { max: plan.display.ld_max(), range: config.display_range },
+            effects,
+            mapping,
+            timings_ms,
+            decisions,
+            auto_rule,
+        }
+    }
+
+    /// What `--explain` prints, one line each: the input and its view, the plan of effects with
+    /// the rule `auto` followed, then every decision in the order it was made.
+    pub fn explain(&self) -> Vec<String> {
+        let i = &self.input;
+        let mut lines = vec![format!(
+            "{} {}x{} ({}), {} view {:.1}°x{:.1}°, fovea {}x{}",
+            i.path,
+            i.width,
+            i.height,
+            i.format,
+            i.projection,
+            i.fov_deg[0],
+            i.fov_deg[1],
+            self.fovea.width,
+            self.fovea.height
+        )];
+        let rule = &self.auto_rule;
+        let analysis =
+            self.timings_ms.analysis.map_or(String::new(), |t| format!("; analysis {t:.1} ms"));
+        lines.push(format!("plan: {} ({rule}{analysis})", self.effects.summary()));
+        lines.extend(self.decisions.iter().cloned());
+        lines
+    }
 }
 
 /// Milliseconds since `t`.

@@ -1,5 +1,5 @@
-//! Which human-vision effects to simulate, decided in one place and
-//! returned as data: requested, applied, and why.
+//! pcond's rules for `auto` effects (`check2do` in pcond.c), kept for `--compat pcond` and
+//! `vismatch pcond`.
 //!
 //! In the pcond mode (`--compat pcond`, `vismatch pcond`) `auto` follows
 //! pcond's own rules (`check2do` in pcond.c): no veil when the foveal samples
@@ -7,107 +7,16 @@
 //! 5th-percentile adaptation luminance, at least as fine a detail as the
 //! picture holds; no colour loss when that 5th percentile is photopic. The
 //! paper mode decides by the visible change instead ([`crate::analysis`]);
-//! both return decisions of this shape.
+//! both return decisions of the same shape ([`crate::decision`]).
 
 use crate::config::Effect;
-use serde::Serialize;
+use crate::decision::{EffectDecision, EffectsPlan};
+use crate::view::View;
+use vismatch_histogram::LogHistogram;
 
 /// pcond's veil threshold: the ln-luminance span of the foveal samples below
 /// which glare is not worth simulating (`check2do`: `bwmax - bwmin < 4.5`).
 pub const PCOND_VEIL_MIN_LN_RANGE: f64 = 4.5;
-
-/// One effect's decision.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct EffectDecision {
-    /// What was asked for.
-    pub requested: Effect,
-    /// Whether the effect ran.
-    pub applied: bool,
-    /// Why, in plain words with the figures that decided it.
-    pub reason: String,
-    /// The scene analysis's figures (paper mode, `auto` only).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub prediction: Option<Prediction>,
-}
-
-/// What the scene analysis predicted an effect would do to the 8-bit sRGB output.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Prediction {
-    /// Largest change of any pixel channel, code values.
-    pub max_codes: f64,
-    /// Share of the view changed by more than the threshold, percent.
-    pub visible_percent: f64,
-    /// The threshold, code values ([`crate::analysis::VISIBLE_STEP_CODES`]).
-    pub threshold_codes: f64,
-}
-
-impl Prediction {
-    pub(crate) fn new(max_codes: f64, visible_percent: f64) -> Self {
-        Prediction {
-            max_codes,
-            visible_percent,
-            threshold_codes: crate::analysis::VISIBLE_STEP_CODES,
-        }
-    }
-}
-
-impl EffectDecision {
-    /// An `auto` decision of the scene analysis.
-    pub(crate) fn auto(applied: bool, reason: String, prediction: Prediction) -> Self {
-        EffectDecision { requested: Effect::Auto, applied, reason, prediction: Some(prediction) }
-    }
-
-    /// The decision for an explicit `on` or `off`; `None` for `auto`.
-    pub(crate) fn forced(requested: Effect) -> Option<Self> {
-        match requested {
-            Effect::On => Some(EffectDecision {
-                requested,
-                applied: true,
-                reason: "requested".into(),
-                prediction: None,
-            }),
-            Effect::Off => Some(EffectDecision {
-                requested,
-                applied: false,
-                reason: "not requested".into(),
-                prediction: None,
-            }),
-            Effect::Auto => None,
-        }
-    }
-}
-
-/// The decisions for the three effects.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct EffectsPlan {
-    /// Veiling glare (§5.1).
-    pub veil: EffectDecision,
-    /// Loss of acuity (§5.3).
-    pub acuity: EffectDecision,
-    /// Mesopic colour loss (§5.2).
-    pub color: EffectDecision,
-}
-
-impl EffectsPlan {
-    /// The plan in one line of plain words: each effect, whether it runs and on whose word.
-    pub fn summary(&self) -> String {
-        let one = |name: &str, d: &EffectDecision| {
-            let how = match (d.requested, d.applied) {
-                (Effect::Auto, true) => "applied (auto)",
-                (Effect::Auto, false) => "skipped (auto)",
-                (_, true) => "applied (requested)",
-                (_, false) => "off (requested)",
-            };
-            format!("{name} {how}")
-        };
-        format!(
-            "{}, {}, {}",
-            one("veil", &self.veil),
-            one("acuity", &self.acuity),
-            one("colour", &self.color)
-        )
-    }
-}
 
 /// What the rules look at, all cheap to compute before any effect runs.
 #[derive(Clone, Copy, Debug)]
@@ -215,6 +124,33 @@ pub fn histogram_percentile(counts: &[f64], bw_min: f64, bw_max: f64, q: f64) ->
         }
     }
     (bw_min + (bin as f64 + 0.5) * (bw_max - bw_min) / n as f64).exp()
+}
+
+/// The figures pcond's `check2do` looks at.
+pub fn scene_facts(
+    hist: Option<&LogHistogram>,
+    view: &View,
+    w: usize,
+    h: usize,
+    top_mesopic: f64,
+) -> SceneFacts {
+    let (ln_range, p05) = match hist {
+        Some(hg) => (
+            hg.bw_max() - hg.bw_min(),
+            histogram_percentile(hg.counts(), hg.bw_min(), hg.bw_max(), 0.05),
+        ),
+        None => (0.0, 0.0),
+    };
+    // pcond: (xres/sqrt(hn2) + yres/sqrt(vn2)) / (2·180/π), pixels per degree.
+    let ppd = (w as f64 / view.plane_width() + h as f64 / view.plane_height())
+        / (2.0 * 180.0 / std::f64::consts::PI);
+    SceneFacts {
+        ln_range,
+        p05,
+        acuity_at_p05: vismatch_acuity::acuity(p05).get(),
+        pixels_per_degree: ppd,
+        top_mesopic,
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,155 @@
+//! What the three effect stages need of the run (the configuration, the rules, the plan, what
+//! the histogram counts, the pixels per degree), and the two things the `auto` analysis asks of
+//! it: the tone curve the run would use, and the 8-bit output path to predict through.
+
+use crate::config::Config;
+use crate::counting::{build_histogram, HistogramInputs};
+use crate::display::{self, IDENTITY};
+use crate::error::PipelineError;
+use crate::fovea::FovealImage;
+use crate::map_pass::PixelMap;
+use crate::mapping::{self, Mapping};
+use crate::picture::{Blur, FovealVeil, PendingVeil};
+use crate::plan::Plan;
+use crate::rules::Rules;
+use ndarray::Array3;
+use vismatch_acuity::{AcuityBlur, AcuityFilter};
+use vismatch_color::MesopicPass;
+use vismatch_histogram::LogHistogram;
+use vismatch_io::ColorEncoding;
+
+/// What the effects need of the run, shared by the three.
+pub(crate) struct EffectContext<'a> {
+    pub(crate) config: &'a Config,
+    pub(crate) rules: &'a Rules,
+    pub(crate) plan: &'a Plan,
+    pub(crate) inputs: &'a HistogramInputs,
+    /// Pixels per degree on the foveal grid (for the blur).
+    pub(crate) ppd: Vec<f64>,
+}
+
+/// Timings of one effect stage: time spent deciding, and the effect's own time when it runs.
+#[derive(Default)]
+pub(crate) struct StageTime {
+    pub(crate) analysis_ms: f64,
+    pub(crate) effect_ms: Option<f64>,
+}
+
+impl EffectContext<'_> {
+    /// The foveal veil of `fovea` (eq 9).
+    pub(crate) fn foveal_veil(
+        &self,
+        fovea: &FovealImage,
+        colors: &[[f32; 3]],
+    ) -> Result<FovealVeil, PipelineError> {
+        let r = self.rules;
+        Ok(vismatch_glare::veil_with(&fovea.direction, colors, &r.veil, r.veil_sum)?)
+    }
+
+    /// The veil on the adaptation samples (eq 12), `veil` the foveal veil when the analysis
+    /// has computed it already. Returns the foveal veil, which [`EffectContext::veil_pending`]
+    /// interpolates to every pixel (eq 11).
+    pub(crate) fn apply_veil(
+        &self,
+        fovea: &mut FovealImage,
+        veil: Option<FovealVeil>,
+    ) -> Result<FovealVeil, PipelineError> {
+        let colors = fovea.colors();
+        let veil = match veil {
+            Some(v) => v,
+            None => self.foveal_veil(fovea, &colors)?,
+        };
+        let adapted = vismatch_glare::adapt(&colors, &veil, &self.rules.veil)?;
+        fovea.set_colors(&adapted, self.plan.coef);
+        Ok(veil)
+    }
+
+    /// The veil of eq 11 for every pixel, from the foveal `veil`, to be written into the
+    /// picture ([`crate::picture::Picture::defer_veil`]).
+    pub(crate) fn veil_pending<'v>(
+        &self,
+        veil: &'v [[f32; 3]],
+        fovea: &FovealImage,
+    ) -> PendingVeil<'v> {
+        PendingVeil {
+            veil,
+            fw: fovea.width,
+            fh: fovea.height,
+            params: self.rules.veil,
+            edges: self.rules.veil_edges,
+        }
+    }
+
+    /// The acuity filter (eq 15) from the adaptation (veil included), never the pixel: the
+    /// mip-map as a per-pixel filter (it runs inside the map pass), or the exact Gaussian's
+    /// output.
+    pub(crate) fn blur<'p>(
+        &'p self,
+        fovea: &'p FovealImage,
+        pixels: &Array3<f32>,
+    ) -> Result<Blur<'p>, PipelineError> {
+        let rule = self.rules.acuity_levels;
+        let (la, ppd, fw, fh) = (&fovea.luminance, &self.ppd, fovea.width, fovea.height);
+        Ok(if self.config.acuity_exact {
+            Blur::Exact(vismatch_acuity::blur_to_acuity_using(
+                pixels.view(),
+                la,
+                ppd,
+                fw,
+                fh,
+                rule,
+                AcuityFilter::ExactGaussian,
+            )?)
+        } else {
+            Blur::MipMap(AcuityBlur::new(pixels.view(), la, ppd, fw, fh, rule)?)
+        })
+    }
+
+    /// Mesopic colour loss (eq 13) one pixel at a time, for a `rows` × `cols` picture.
+    pub(crate) fn mesopic<'p>(
+        &self,
+        fovea: &'p FovealImage,
+        rows: usize,
+        cols: usize,
+    ) -> Result<MesopicPass<'p>, PipelineError> {
+        let (m, to_xyz) = match self.plan.encoding {
+            ColorEncoding::Xyz => (self.rules.mesopic_xyz, IDENTITY),
+            _ => (
+                self.rules.mesopic_rgb,
+                vismatch_color::rgb_to_xyz(&display::chromaticities(self.plan.src_primaries))?,
+            ),
+        };
+        Ok(MesopicPass::new(
+            self.plan.coef,
+            &to_xyz,
+            Some((&fovea.luminance, fovea.width, fovea.height)),
+            &m,
+            cols,
+            rows,
+        )?)
+    }
+
+    /// The tone curve the run would use with adaptation samples `la`: what the analysis maps
+    /// its predictions through.
+    pub(crate) fn mapping_for(&self, la: &[f64]) -> Result<Mapping, PipelineError> {
+        let spec = &self.rules.histogram;
+        let hg: Option<LogHistogram> = match &self.config.precomputed_histogram {
+            Some(rows) => Some(LogHistogram::from_precomputed(rows, spec)?),
+            None => build_histogram(la, self.inputs, spec)?,
+        };
+        let Some(hg) = hg else { return Ok(Mapping::Black) };
+        let p = self.plan;
+        Ok(mapping::choose(&hg, self.config, self.rules, &p.display, p.white_luminance())?.mapping)
+    }
+
+    /// The output path to 8-bit sRGB for `mapping` (whatever the run's own target).
+    pub(crate) fn srgb<'m>(&self, mapping: &'m Mapping) -> PixelMap<'m> {
+        let p = self.plan;
+        PixelMap::new(mapping, &p.display, p.white_luminance(), &p.srgb)
+    }
+
+    /// The coefficients as the per-pixel luminance uses them.
+    pub(crate) fn coef_f32(&self) -> [f32; 3] {
+        crate::census::coef_f32(self.plan.coef)
+    }
+}

@@ -1,0 +1,237 @@
+//! The world-to-display luminance mapping (paper §4, DESIGN §1.8-1.11): the histogram
+//! adjustment under the run's ceiling, or the linear operator where it is asked for or the
+//! scene needs no compression, chosen by [`choose`], which returns the mapping with its facts
+//! and the decision in words.
+
+use crate::config::{Config, Contrast};
+use crate::counting::{build_histogram, Counted};
+use crate::error::PipelineError;
+use crate::plan::Plan;
+use crate::report::ms_since;
+use crate::rules::Rules;
+use serde::Serialize;
+use std::time::Instant;
+use vismatch_histogram::{
+    self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, LinearOperator, LogHistogram,
+    ToneCurve,
+};
+
+/// The world-to-display luminance mapping that was chosen.
+#[derive(Clone, Debug)]
+pub enum Mapping {
+    /// The histogram-adjusted curve (eq 4 under a ceiling).
+    Histogram(ToneCurve),
+    /// The linear operator (DESIGN §1.11).
+    Linear(LinearOperator),
+    /// Nothing in the picture is above the visibility floor.
+    Black,
+}
+
+impl Mapping {
+    /// Display luminance for the mapping table: clamped to the display.
+    pub fn display_luminance(&self, lw: f64) -> f64 {
+        match self {
+            Mapping::Histogram(c) => c.display_luminance(lw),
+            Mapping::Linear(l) => l.display_luminance(lw),
+            Mapping::Black => 0.0,
+        }
+    }
+
+    /// Display-relative value of a pixel of world luminance `lw` (DESIGN §1.10).
+    #[inline]
+    pub fn display_value(&self, lw: f64, ld_min: f64, ld_max: f64) -> f64 {
+        match self {
+            // pcond's display model: the black level Ldmin adds to every value.
+            Mapping::Histogram(c) => (c.display_luminance(lw) - ld_min) / (ld_max - ld_min),
+            // pcond's linear operator scales without offset or clamp; the
+            // display encoding clips what does not fit.
+            Mapping::Linear(l) => l.display_luminance_unclamped(lw) / ld_max,
+            Mapping::Black => 0.0,
+        }
+    }
+
+    /// Which operator this is.
+    pub fn kind(&self) -> OperatorKind {
+        match self {
+            Mapping::Histogram(_) => OperatorKind::Histogram,
+            Mapping::Linear(_) => OperatorKind::Linear,
+            Mapping::Black => OperatorKind::Black,
+        }
+    }
+
+    /// `[world cd/m², display cd/m²]` at each bin centre of `histogram` (pcond `-x`).
+    pub fn table(&self, histogram: &LogHistogram) -> Vec<[f64; 2]> {
+        (0..histogram.bins())
+            .map(|i| {
+                let lw = histogram.bin_center(i).exp();
+                [lw, self.display_luminance(lw)]
+            })
+            .collect()
+    }
+}
+
+/// Which operator mapped the picture (the report's `contrast.operator`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OperatorKind {
+    /// The histogram adjustment.
+    #[default]
+    Histogram,
+    /// The linear operator.
+    Linear,
+    /// Nothing visible: an all-black picture (under pcond's rules also one entirely above its
+    /// 10⁷ cd/m² top).
+    Black,
+}
+
+impl OperatorKind {
+    /// The name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Histogram => "histogram",
+            Self::Linear => "linear",
+            Self::Black => "black",
+        }
+    }
+}
+
+/// What [`choose`] chose, with its facts and its reason.
+#[derive(Clone, Debug)]
+pub struct MappingChoice {
+    /// The mapping.
+    pub mapping: Mapping,
+    /// True when the linear operator replaced the histogram adjustment because the scene fits
+    /// the display or needed no compression.
+    pub linear_fallback: bool,
+    /// Trimming passes of the histogram adjustment (0 if none ran).
+    pub iterations: usize,
+    /// The decision in plain words.
+    pub decision: String,
+}
+
+/// The histogram adjustment, or the linear operator where it is asked for or the scene needs
+/// no compression (DESIGN §1.8, §1.11). `white` is the luminance of raw white, cd/m² (for
+/// `--exposure`).
+pub fn choose(
+    histogram: &LogHistogram,
+    config: &Config,
+    rules: &Rules,
+    display: &DisplayRange,
+    white: f64,
+) -> Result<MappingChoice, PipelineError> {
+    let display = *display;
+    let log_average = histogram.log_average().unwrap_or(1.0);
+    let threshold = |l: f64| rules.threshold.threshold(l);
+    let ceiling = match config.contrast {
+        Contrast::Human => Ceiling::Human(&threshold),
+        Contrast::Linear => Ceiling::Linear,
+        Contrast::None => Ceiling::None,
+    };
+    let linear = |decision: String,
+                  linear_fallback: bool,
+                  iterations: usize|
+     -> Result<MappingChoice, PipelineError> {
+        let op = match config.exposure_ev {
+            // display value = raw × 2^EV, Ld = value × Ldmax, Lw = raw × k.
+            Some(ev) => {
+                LinearOperator::with_scale(2f64.powf(ev) * display.ld_max() / white, &display)?
+            }
+            None => LinearOperator::from_log_average(log_average, &display, &ceiling)?,
+        };
+        Ok(MappingChoice { mapping: Mapping::Linear(op), linear_fallback, iterations, decision })
+    };
+    let (lw_lo, lw_hi) = (histogram.bw_min().exp(), histogram.bw_max().exp());
+    if config.linear || config.exposure_ev.is_some() {
+        return linear("linear operator requested".to_string(), false, 0);
+    }
+    if histogram.fits_display(&display) {
+        let why = format!(
+            "scene range {lw_lo:.3e}..{lw_hi:.3e} cd/m² ({:.1}:1) fits the display's {:.0}:1: \
+             linear operator",
+            lw_hi / lw_lo,
+            config.display_range
+        );
+        return linear(why, true, 0);
+    }
+    let aopts = AdjustOptions {
+        ceiling,
+        tolerance: config.tolerance,
+        stop_rule: rules.stop_rule,
+        final_cumulative: rules.final_cumulative,
+        ..AdjustOptions::paper(ceiling)
+    };
+    match hist::adjust(histogram, &display, &aopts)? {
+        Adjustment::Compressed { curve, iterations, trimmed_fraction } => Ok(MappingChoice {
+            mapping: Mapping::Histogram(curve),
+            linear_fallback: false,
+            iterations,
+            decision: format!(
+                "histogram adjustment under the {} ceiling: {iterations} iterations, {:.1}% of \
+                 the samples trimmed",
+                config.contrast.name(),
+                100.0 * trimmed_fraction
+            ),
+        }),
+        Adjustment::NoCompressionNeeded { iterations } => linear(
+            format!(
+                "the {} ceiling trimmed the histogram below {:.1}% of its total after \
+                 {iterations} iterations: no compression needed, linear operator",
+                config.contrast.name(),
+                100.0 * config.tolerance
+            ),
+            true,
+            iterations,
+        ),
+    }
+}
+
+/// What the histogram stage gives the map pass and the report.
+pub(crate) struct MappingStage {
+    /// The adaptation histogram (`None`: nothing inside its range).
+    pub(crate) histogram: Option<LogHistogram>,
+    /// The mapping chosen.
+    pub(crate) choice: MappingChoice,
+    /// The decisions in words, in order.
+    pub(crate) decisions: Vec<String>,
+    /// Milliseconds.
+    pub(crate) ms: f64,
+}
+
+/// The histogram stage (§4): the histogram of the adaptation luminances `la` (veil included)
+/// — precomputed when given, the counting stage's when no veil changed them — and the mapping
+/// [`choose`] makes of it.
+pub(crate) fn stage(
+    config: &Config,
+    rules: &Rules,
+    plan: &Plan,
+    la: &[f64],
+    counted: &Counted,
+    veiled: bool,
+) -> Result<MappingStage, PipelineError> {
+    // pcond counts fresh point samples after the veil.
+    let inputs = counted.after_veil.as_ref().unwrap_or(&counted.inputs);
+    let t = Instant::now();
+    let mut decisions = Vec::new();
+    let histogram = if let Some(rows) = &config.precomputed_histogram {
+        decisions.push(format!("histogram: {} precomputed bins given", rows.len()));
+        Some(LogHistogram::from_precomputed(rows, &rules.histogram)?)
+    } else if veiled {
+        build_histogram(la, inputs, &rules.histogram)?
+    } else {
+        counted.before_effects.clone()
+    };
+    let choice = match &histogram {
+        Some(hg) => choose(hg, config, rules, &plan.display, plan.white_luminance())?,
+        // Below the visibility floor, or (pcond's rules) all above its 10⁷ cd/m² top.
+        None => MappingChoice {
+            mapping: Mapping::Black,
+            linear_fallback: false,
+            iterations: 0,
+            decision: "no sample lies inside the histogram's range (above its visibility floor \
+                       and, under pcond's rules, below its 1e7 cd/m² top): the picture is black"
+                .to_string(),
+        },
+    };
+    decisions.push(choice.decision.clone());
+    Ok(MappingStage { histogram, choice, decisions, ms: ms_since(t) })
+}

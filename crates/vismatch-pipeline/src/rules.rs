@@ -1,0 +1,139 @@
+//! Every choice where the paper and pcond differ, made once from the configuration.
+//!
+//! The stage crates ship each rule as a preset (`HistogramSpec::paper()`/`pcond()`,
+//! `VeilParams::PAPER`/`PCOND`, `Mesopic::paper()`/`pcond()`, …); [`Rules::new`] picks the set
+//! for [`Compat`] and the accuracy knobs of [`Config`], and the stages read these values. No
+//! other module looks at the compatibility mode.
+
+use crate::config::{Compat, Config, DEFAULT_VEIL_OPENING};
+use crate::fovea::{FoveaFilter, FoveaRule};
+use vismatch_acuity::LevelRule;
+use vismatch_color::{Mesopic, ScotopicModel};
+use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
+use vismatch_histogram::{FinalCumulative, HistogramSpec, StopRule};
+use vismatch_tvi::ThresholdModel;
+
+/// How `auto` decides the three human-vision effects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Decider {
+    /// By the visible change each would make to the 8-bit output, just before it would run
+    /// ([`crate::analysis`]; the paper mode).
+    VisibleChange,
+    /// By pcond's `check2do` rules, all three from the histogram before the veil
+    /// ([`crate::pcond_rules`]).
+    PcondRules,
+}
+
+/// The rules of one run: what each stage does where the paper and pcond differ.
+#[derive(Clone, Copy)]
+pub struct Rules {
+    /// The mode these rules come from (reported, never matched on by the stages).
+    pub compat: Compat,
+    /// Foveal grid size (eq 1).
+    pub fovea_rule: FoveaRule,
+    /// The foveal box filter.
+    pub fovea_filter: FoveaFilter,
+    /// Histogram bounds and bins (§4.2).
+    pub histogram: HistogramSpec,
+    /// pcond's random full-resolution point samples in the histogram.
+    pub point_samples: bool,
+    /// When the trimming loop stops (§4.4).
+    pub stop_rule: StopRule,
+    /// Which histogram the final curve is built from.
+    pub final_cumulative: FinalCumulative,
+    /// The threshold-versus-intensity model of the human ceiling (eq 7) and Ward's factor.
+    pub threshold: &'static dyn ThresholdModel,
+    /// The veil's constants and weight (eq 9-12).
+    pub veil: VeilParams,
+    /// How the veil sum is evaluated.
+    pub veil_sum: VeilSum,
+    /// How the foveal veil is interpolated beyond the outer samples (eq 11).
+    pub veil_edges: VeilEdges,
+    /// Which mip-map level each acuity is read from (eq 15).
+    pub acuity_levels: LevelRule,
+    /// The mesopic ramp for RGB pictures (eq 13).
+    pub mesopic_rgb: Mesopic,
+    /// The mesopic ramp for XYZ pictures.
+    pub mesopic_xyz: Mesopic,
+    /// Top of the mesopic range, cd/m² (pcond's rounded constant in its mode).
+    pub top_mesopic: f64,
+    /// How `auto` decides the effects.
+    pub decider: Decider,
+    /// pcond's output conversion: floating-point outputs go through its `matscan` (to its
+    /// output primaries, gamut clipped toward its grey point) whenever the input is XYZ, has a
+    /// `PRIMARIES=` line (even the standard one: pcond compares pointers, and reads the header
+    /// after choosing its output primaries) or `-p` is given.
+    pub pcond_matscan: bool,
+}
+
+impl Rules {
+    /// How `auto` decides the effects under these rules, in words (for `--explain`).
+    pub fn auto_rule(&self) -> String {
+        match self.decider {
+            Decider::VisibleChange => format!(
+                "auto skips an effect when it would change no pixel of the 8-bit output by more \
+                 than {} code value",
+                crate::decision::VISIBLE_STEP_CODES
+            ),
+            Decider::PcondRules => "auto follows pcond's rules".to_string(),
+        }
+    }
+
+    /// The rules for `config` (validated first).
+    pub fn new(config: &Config) -> Result<Self, crate::config::ConfigError> {
+        config.validate()?;
+        let veil_weight = if config.veil_exact { VeilWeight::Exact } else { VeilWeight::Paper };
+        let veil_sum = |default: VeilSum| match config.veil_opening {
+            Some(r) if r > 0.0 => VeilSum::Tree { opening: r },
+            Some(_) => VeilSum::Direct,
+            None => default,
+        };
+        Ok(match config.compat {
+            Compat::Paper => Rules {
+                compat: Compat::Paper,
+                fovea_rule: FoveaRule::Paper,
+                fovea_filter: FoveaFilter::AreaWeighted,
+                histogram: HistogramSpec { bins: config.bins, ..HistogramSpec::paper() },
+                point_samples: false,
+                // The paper stops when a pass trims at most 2.5% of the ORIGINAL total and maps
+                // with the freshly trimmed histogram (docs/pcond-compat.md has what each rule
+                // does on the dimmed office).
+                stop_rule: StopRule::OriginalTotal,
+                final_cumulative: FinalCumulative::Trimmed,
+                threshold: &vismatch_tvi::Ferwerda1996,
+                veil: VeilParams { weight: veil_weight, ..VeilParams::PAPER },
+                veil_sum: veil_sum(VeilSum::Tree { opening: DEFAULT_VEIL_OPENING }),
+                veil_edges: VeilEdges::Clamp,
+                acuity_levels: LevelRule::Paper,
+                mesopic_rgb: Mesopic::paper(),
+                mesopic_xyz: Mesopic::paper(),
+                top_mesopic: vismatch_color::TOP_MESOPIC,
+                decider: Decider::VisibleChange,
+                pcond_matscan: false,
+            },
+            Compat::Pcond => Rules {
+                compat: Compat::Pcond,
+                fovea_rule: FoveaRule::Pcond,
+                fovea_filter: FoveaFilter::Pfilt,
+                histogram: HistogramSpec { bins: config.bins, ..HistogramSpec::pcond() },
+                point_samples: true,
+                // pcond (since 2021) compares with the current total, and its curve lags one
+                // pass (its `mkcumf` runs at the top of the loop).
+                stop_rule: StopRule::CurrentTotal,
+                final_cumulative: FinalCumulative::BeforeLastPass,
+                threshold: &vismatch_tvi::Ferwerda1996,
+                veil: VeilParams { weight: veil_weight, ..VeilParams::PCOND },
+                // Every pair, which reproduces pcond's numbers.
+                veil_sum: veil_sum(VeilSum::Direct),
+                // pcond's `addveil` extrapolates beyond the outer samples.
+                veil_edges: VeilEdges::Extrapolate,
+                acuity_levels: LevelRule::Pcond,
+                mesopic_rgb: Mesopic::pcond(),
+                mesopic_xyz: Mesopic { scotopic: ScotopicModel::XyzPcond, ..Mesopic::pcond() },
+                top_mesopic: vismatch_color::PCOND_TOP_MESOPIC,
+                decider: Decider::PcondRules,
+                pcond_matscan: true,
+            },
+        })
+    }
+}

@@ -1,0 +1,155 @@
+//! The operator in the order it runs (paper §6, DESIGN §1): one line per step. Each step is a
+//! stage of its own module with typed inputs and outputs; the report is assembled from what
+//! they return.
+
+use crate::census::{Census, LuminanceStats};
+use crate::config::Config;
+use crate::context::EffectContext;
+use crate::decision::EffectsPlan;
+use crate::error::PipelineError;
+use crate::fovea::{pixels_per_degree, FovealImage};
+use crate::picture::Picture;
+use crate::plan::{Plan, Target};
+use crate::report::{ms_since, ContrastReport, Report, Timings};
+use crate::rules::{Decider, Rules};
+use crate::view::{View, ViewSource};
+use crate::{acuity, census, colour, counting, map_pass, mapping, veil, Effect};
+use ndarray::Array3;
+use std::time::Instant;
+use vismatch_io::{HdrPicture, Primaries};
+
+/// The mapped picture and its report.
+#[derive(Debug)]
+pub struct Rendered {
+    /// Display values, shape (rows, columns, 3), in the target's colour space.
+    pub pixels: Array3<f32>,
+    /// The primaries of `pixels`.
+    pub primaries: Primaries,
+    /// The view used (for output headers).
+    pub view: View,
+    /// What happened.
+    pub report: Report,
+}
+
+/// Options of a run that are not about the picture's look.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Refuse pictures with NaN, infinite or negative pixels.
+    pub strict: bool,
+}
+
+/// Run the operator on `pic`, consuming it (pixels are mapped in place).
+pub fn run(
+    pic: HdrPicture,
+    config: &Config,
+    target: Target,
+    opts: RunOptions,
+) -> Result<Rendered, PipelineError> {
+    let rules = Rules::new(config)?;
+    let plan = Plan::new(&pic.info, (pic.width(), pic.height()), config, &rules, target)?;
+    // Census: bad pixels repaired, luminance and its statistics, the auto veil's cell figures.
+    let auto_veil = rules.decider == Decider::VisibleChange && config.veil == Effect::Auto;
+    let census = census::stage(pic.pixels, &plan, auto_veil, opts.strict)?;
+    // Foveal image (eq 1).
+    let (filter, size) = (rules.fovea_filter, plan.fovea_size);
+    let (mut fovea, fovea_ms) = timed(|| {
+        FovealImage::with_filter(census.pixels.view(), &plan.view, size, plan.coef, filter)
+    });
+    // What the histogram counts, and pcond's up-front decisions.
+    let counted = counting::stage(config, &rules, &plan, &census.lum, &fovea)?;
+    drop(census.lum); // the map pass computes each pixel's own luminance
+    let (w, h, (fw, fh)) = (plan.width, plan.height, size);
+    let ppd = pixels_per_degree(&plan.view, w, h, fw, fh);
+    let ctx = EffectContext { config, rules: &rules, plan: &plan, inputs: &counted.inputs, ppd };
+    let up = counted.upfront.as_ref();
+    // Veil (eq 9-12): on the adaptation samples now, on every pixel before the map pass.
+    let veil =
+        veil::stage(&ctx, &mut fovea, &census.pixels, census.cells.as_ref(), up.map(|p| &p.veil))?;
+    drop(census.cells);
+    let fovea = fovea;
+    let mut picture = Picture::new(census.pixels);
+    if let Some(v) = &veil.veil {
+        picture.defer_veil(ctx.veil_pending(v, &fovea));
+    }
+    // Acuity (eq 15), from the adaptation (veil included), never the pixel.
+    let acuity = acuity::stage(&ctx, &fovea, &mut picture, up.map(|p| &p.acuity))?;
+    // Mesopic colour loss (eq 13).
+    let color = colour::stage(&ctx, &fovea, &mut picture, up.map(|p| &p.color))?;
+    picture.write_veil()?;
+    // Histogram of the adaptation (veil included) and the mapping (§4).
+    let veiled = veil.decision.applied;
+    let m = mapping::stage(config, &rules, &plan, &fovea.luminance, &counted, veiled)?;
+    // The map pass, with the blur and the colour loss fused in (DESIGN §1.10-1.12).
+    let written = picture.written_ms;
+    let (pixels, map_ms) = map_pass::stage(picture, &plan, &m.choice.mapping, config.map_exact)?;
+    let timings = Timings {
+        census: Some(census.ms),
+        fovea: Some(fovea_ms),
+        analysis: Some(
+            counted.ms + veil.time.analysis_ms + acuity.1.analysis_ms + color.1.analysis_ms,
+        ),
+        veil: plus(veil.time.effect_ms, written.0),
+        acuity: plus(acuity.1.effect_ms, written.1),
+        color: color.1.effect_ms,
+        histogram: Some(m.ms),
+        map: Some(map_ms),
+        ..Timings::default()
+    };
+    let effects = EffectsPlan { veil: veil.decision, acuity: acuity.0, color: color.0 };
+    let report = assemble(&plan, config, &rules, &census.census, census.stats, effects, m, timings);
+    Ok(Rendered { pixels, primaries: plan.output.primaries, view: plan.view, report })
+}
+
+/// `f`'s result and its time in milliseconds.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t = Instant::now();
+    let out = f();
+    (out, ms_since(t))
+}
+
+/// `ms` plus the milliseconds spent writing the effect into the picture for a later stage.
+fn plus(ms: Option<f64>, written: f64) -> Option<f64> {
+    if written > 0.0 {
+        Some(ms.unwrap_or(0.0) + written)
+    } else {
+        ms
+    }
+}
+
+/// The report from what the stages returned; the decisions in the order they were made.
+#[allow(clippy::too_many_arguments, reason = "one argument per stage that reports")]
+fn assemble(
+    plan: &Plan,
+    config: &Config,
+    rules: &Rules,
+    census: &Census,
+    stats: LuminanceStats,
+    effects: EffectsPlan,
+    m: mapping::MappingStage,
+    timings: Timings,
+) -> Report {
+    let mut decisions: Vec<String> = census.repair_note().into_iter().collect();
+    decisions.extend(default_view_note(plan));
+    for (name, d) in
+        [("veil", &effects.veil), ("acuity", &effects.acuity), ("colour", &effects.color)]
+    {
+        decisions.push(format!("{name}: {}", d.reason));
+    }
+    decisions.extend(m.decisions);
+    let contrast = ContrastReport::new(config, rules.compat, m.histogram.as_ref(), &m.choice);
+    let table = m.histogram.as_ref().map_or_else(Vec::new, |hg| m.choice.mapping.table(hg));
+    let rule = rules.auto_rule();
+    Report::assemble(
+        plan, config, census, stats, effects, contrast, table, timings, decisions, rule,
+    )
+}
+
+/// The note on a view that was not given.
+fn default_view_note(plan: &Plan) -> Option<String> {
+    (plan.view_source == ViewSource::Default40).then(|| {
+        format!(
+            "no usable view in the picture or options: pcond's rule, {:.1}°x{:.1}° perspective",
+            plan.view.horiz, plan.view.vert
+        )
+    })
+}
