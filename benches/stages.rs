@@ -3,7 +3,10 @@
 //! stage can be timed alone: `cargo bench --bench stages -- fovea`. `run/*` is
 //! the whole operator, whose map pass fuses the effects (veil add, acuity
 //! sampling, colour) with the mapping: `run/effects-on` against `run/effects-off`
-//! is what the effects' per-pixel work costs inside it.
+//! is what the effects' per-pixel work costs inside it; `analysis/auto` is the `auto`
+//! analysis alone (`decide_effects`: the stages up to the effects) and `veil/picture-pass` the
+//! veil's own pass over the picture (eq 11). `map/*` is the map pass exactly as the run calls
+//! it (`map_picture`), with no effect pending.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use ndarray::Array3;
@@ -17,8 +20,9 @@ use vismatch::io::{
 };
 use vismatch::pipeline::{
     census, fovea::FovealImage, luminance_coefficients, lut::PixelScale, map_picture, output_space,
-    run, Config, Effect, Mapping, Pending, RunOptions, Target, View, ViewOptions,
+    decide_effects, run, Config, Effect, Mapping, Pending, RunOptions, Target, View, ViewOptions,
 };
+use vismatch::glare::{VeilEdges, VeilParams};
 
 const W: usize = 4096;
 const H: usize = 3072;
@@ -128,6 +132,35 @@ fn stages(c: &mut Criterion) {
             )
         });
     }
+    // The `auto` analysis alone (the stages up to the effects, as the run makes them), and the
+    // veil's pass over the picture (eq 11) on its own.
+    let viewed = PictureInfo { view: Some("-vtv -vh 60 -vv 46.8".into()), ..info.clone() };
+    g.bench_function("analysis/auto", |b| {
+        b.iter_batched(
+            || HdrPicture { pixels: pixels.clone(), info: viewed.clone() },
+            |p| decide_effects(p, &Config::default()).expect("decide"),
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    let veil = vismatch::glare::veil(&fov.direction, &fov.colors(), &VeilParams::PAPER)
+        .expect("foveal veil");
+    g.bench_function("veil/picture-pass", |b| {
+        b.iter_batched(
+            || pixels.clone(),
+            |mut p| {
+                vismatch::glare::apply_to_picture_with(
+                    &mut p,
+                    &veil,
+                    fov.width,
+                    fov.height,
+                    &VeilParams::PAPER,
+                    VeilEdges::Clamp,
+                )
+                .expect("veil pass")
+            },
+            criterion::BatchSize::LargeInput,
+        )
+    });
     let display_pixels = pixels.mapv(|v| (v * 0.02).min(1.0));
     for (name, fmt) in
         [("png8", OutputFormat::Png), ("hdr", OutputFormat::Radiance), ("exr", OutputFormat::Exr)]

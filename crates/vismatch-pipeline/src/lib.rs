@@ -64,6 +64,6 @@ pub use plan::{
 };
 pub use report::Report;
 pub use rules::Rules;
-pub use run::{run, Rendered, RunOptions};
+pub use run::{decide_effects, run, Rendered, RunOptions};
 pub use vismatch_view::{fovea, view};
 pub use vismatch_view::{Projection, View, ViewOptions};

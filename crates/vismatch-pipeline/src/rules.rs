@@ -121,7 +121,9 @@ impl Rules {
                 // pass (its `mkcumf` runs at the top of the loop).
                 stop_rule: StopRule::CurrentTotal,
                 final_cumulative: FinalCumulative::BeforeLastPass,
-                threshold: &vismatch_tvi::Ferwerda1996,
+                // Table 1 with pcond's own constants (`htcontrs`), so `pcond -s` is reproduced to the
+                // last digit.
+                threshold: &vismatch_tvi::PcondThreshold,
                 veil: VeilParams { weight: veil_weight, ..VeilParams::PCOND },
                 // Every pair, which reproduces pcond's numbers.
                 veil_sum: veil_sum(VeilSum::Direct),

@@ -5,6 +5,7 @@
 use crate::census::{Census, LuminanceStats};
 use crate::config::Config;
 use crate::context::EffectContext;
+use crate::counting::Counted;
 use crate::decision::EffectsPlan;
 use crate::error::PipelineError;
 use crate::fovea::{pixels_per_degree, FovealImage};
@@ -45,6 +46,49 @@ pub fn run(
     target: Target,
     opts: RunOptions,
 ) -> Result<Rendered, PipelineError> {
+    through_effects(pic, config, target, opts, |e, picture| {
+        // Histogram of the adaptation (veil included) and the mapping (§4).
+        let veiled = e.effects.veil.applied;
+        let m = mapping::stage(config, e.rules, e.plan, &e.fovea.luminance, e.counted, veiled)?;
+        // The map pass, with the blur and the colour loss fused in (DESIGN §1.10-1.12).
+        let written = picture.written_ms;
+        let (pixels, map_ms) =
+            map_pass::stage(picture, e.plan, &m.choice.mapping, config.map_exact)?;
+        let (primaries, view) = (e.plan.output.primaries, e.plan.view.clone());
+        Ok(Rendered { pixels, primaries, view, report: assemble(e, config, m, written, map_ms) })
+    })
+}
+
+/// What `auto` decides for `pic`, and why, without mapping it: the stages of [`run`] up to
+/// the effects (census, foveal image, counting, and each effect's analysis or pcond's rules).
+/// For tools that only want the decisions, and for benchmarking the analysis on its own.
+pub fn decide_effects(pic: HdrPicture, config: &Config) -> Result<EffectsPlan, PipelineError> {
+    through_effects(pic, config, Target::Srgb, RunOptions::default(), |e, _| Ok(e.effects))
+}
+
+/// What the stages up to the effects made, for the stages after them.
+struct Effected<'a> {
+    rules: &'a Rules,
+    plan: &'a Plan,
+    census: Census,
+    stats: LuminanceStats,
+    fovea: &'a FovealImage,
+    counted: &'a Counted,
+    effects: EffectsPlan,
+    /// Census, foveal image, analysis; and each effect's own time.
+    ms: [f64; 3],
+    effect_ms: [Option<f64>; 3],
+}
+
+/// The operator's steps up to the human-vision effects (paper §6 steps 1-6), then `then` with
+/// what they made and the picture with the effects pending.
+fn through_effects<T>(
+    pic: HdrPicture,
+    config: &Config,
+    target: Target,
+    opts: RunOptions,
+    then: impl FnOnce(Effected<'_>, Picture<'_>) -> Result<T, PipelineError>,
+) -> Result<T, PipelineError> {
     let rules = Rules::new(config)?;
     let plan = Plan::new(&pic.info, (pic.width(), pic.height()), config, &rules, target)?;
     // Census: bad pixels repaired, luminance and its statistics, the auto veil's cell figures.
@@ -58,8 +102,7 @@ pub fn run(
     // What the histogram counts, and pcond's up-front decisions.
     let counted = counting::stage(config, &rules, &plan, &census.lum, &fovea)?;
     drop(census.lum); // the map pass computes each pixel's own luminance
-    let (w, h, (fw, fh)) = (plan.width, plan.height, size);
-    let ppd = pixels_per_degree(&plan.view, w, h, fw, fh);
+    let ppd = pixels_per_degree(&plan.view, plan.width, plan.height, size.0, size.1);
     let ctx = EffectContext { config, rules: &rules, plan: &plan, inputs: &counted.inputs, ppd };
     let up = counted.upfront.as_ref();
     // Veil (eq 9-12): on the adaptation samples now, on every pixel before the map pass.
@@ -72,32 +115,26 @@ pub fn run(
         picture.defer_veil(ctx.veil_pending(v, &fovea));
     }
     // Acuity (eq 15), from the adaptation (veil included), never the pixel.
-    let acuity = acuity::stage(&ctx, &fovea, &mut picture, up.map(|p| &p.acuity))?;
+    let (acuity, acuity_t) = acuity::stage(&ctx, &fovea, &mut picture, up.map(|p| &p.acuity))?;
     // Mesopic colour loss (eq 13).
-    let color = colour::stage(&ctx, &fovea, &mut picture, up.map(|p| &p.color))?;
+    let (color, color_t) = colour::stage(&ctx, &fovea, &mut picture, up.map(|p| &p.color))?;
     picture.write_veil()?;
-    // Histogram of the adaptation (veil included) and the mapping (§4).
-    let veiled = veil.decision.applied;
-    let m = mapping::stage(config, &rules, &plan, &fovea.luminance, &counted, veiled)?;
-    // The map pass, with the blur and the colour loss fused in (DESIGN §1.10-1.12).
-    let written = picture.written_ms;
-    let (pixels, map_ms) = map_pass::stage(picture, &plan, &m.choice.mapping, config.map_exact)?;
-    let timings = Timings {
-        census: Some(census.ms),
-        fovea: Some(fovea_ms),
-        analysis: Some(
-            counted.ms + veil.time.analysis_ms + acuity.1.analysis_ms + color.1.analysis_ms,
-        ),
-        veil: plus(veil.time.effect_ms, written.0),
-        acuity: plus(acuity.1.effect_ms, written.1),
-        color: color.1.effect_ms,
-        histogram: Some(m.ms),
-        map: Some(map_ms),
-        ..Timings::default()
-    };
-    let effects = EffectsPlan { veil: veil.decision, acuity: acuity.0, color: color.0 };
-    let report = assemble(&plan, config, &rules, &census.census, census.stats, effects, m, timings);
-    Ok(Rendered { pixels, primaries: plan.output.primaries, view: plan.view, report })
+    let analysis_ms =
+        counted.ms + veil.time.analysis_ms + acuity_t.analysis_ms + color_t.analysis_ms;
+    then(
+        Effected {
+            rules: &rules,
+            plan: &plan,
+            census: census.census,
+            stats: census.stats,
+            fovea: &fovea,
+            counted: &counted,
+            effects: EffectsPlan { veil: veil.decision, acuity, color },
+            ms: [census.ms, fovea_ms, analysis_ms],
+            effect_ms: [veil.time.effect_ms, acuity_t.effect_ms, color_t.effect_ms],
+        },
+        picture,
+    )
 }
 
 /// `f`'s result and its time in milliseconds.
@@ -117,30 +154,39 @@ fn plus(ms: Option<f64>, written: f64) -> Option<f64> {
 }
 
 /// The report from what the stages returned; the decisions in the order they were made.
-#[allow(clippy::too_many_arguments, reason = "one argument per stage that reports")]
+/// `written` is the time spent writing the veil and the blur into the picture for a later
+/// stage, charged to each.
 fn assemble(
-    plan: &Plan,
+    e: Effected<'_>,
     config: &Config,
-    rules: &Rules,
-    census: &Census,
-    stats: LuminanceStats,
-    effects: EffectsPlan,
     m: mapping::MappingStage,
-    timings: Timings,
+    written: (f64, f64),
+    map_ms: f64,
 ) -> Report {
-    let mut decisions: Vec<String> = census.repair_note().into_iter().collect();
-    decisions.extend(default_view_note(plan));
-    for (name, d) in
-        [("veil", &effects.veil), ("acuity", &effects.acuity), ("colour", &effects.color)]
-    {
+    let timings = Timings {
+        census: Some(e.ms[0]),
+        fovea: Some(e.ms[1]),
+        analysis: Some(e.ms[2]),
+        veil: plus(e.effect_ms[0], written.0),
+        acuity: plus(e.effect_ms[1], written.1),
+        color: e.effect_ms[2],
+        histogram: Some(m.ms),
+        map: Some(map_ms),
+        ..Timings::default()
+    };
+    let mut decisions: Vec<String> = e.census.repair_note().into_iter().collect();
+    decisions.extend(default_view_note(e.plan));
+    let ef = &e.effects;
+    for (name, d) in [("veil", &ef.veil), ("acuity", &ef.acuity), ("colour", &ef.color)] {
         decisions.push(format!("{name}: {}", d.reason));
     }
     decisions.extend(m.decisions);
-    let contrast = ContrastReport::new(config, rules.compat, m.histogram.as_ref(), &m.choice);
+    let contrast = ContrastReport::new(config, e.rules.compat, m.histogram.as_ref(), &m.choice);
     let table = m.histogram.as_ref().map_or_else(Vec::new, |hg| m.choice.mapping.table(hg));
-    let rule = rules.auto_rule();
+    let rule = e.rules.auto_rule();
+    let (plan, census) = (e.plan, &e.census);
     Report::assemble(
-        plan, config, census, stats, effects, contrast, table, timings, decisions, rule,
+        plan, config, census, e.stats, e.effects, contrast, table, timings, decisions, rule,
     )
 }
 
