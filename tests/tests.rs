@@ -11,6 +11,7 @@ mod cli;
 mod corpus;
 mod hard_cases;
 mod human;
+mod module_graph;
 mod operator;
 mod pcond_cli;
 mod properties;
