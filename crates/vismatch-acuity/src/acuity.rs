@@ -48,6 +48,17 @@ pub fn acuity_unclamped(la: f64) -> f64 {
 /// Always finite and at least the floor: zero, negative, NaN and tiny luminances give the floor
 /// (the least acuity, hence the most blur); +∞ gives the limit 25.72 + 17.25·π/2. Monotonic
 /// non-decreasing in `la`.
+///
+/// ```
+/// use vismatch_acuity::{acuity, acuity_unclamped, ACUITY_FLOOR};
+///
+/// // Eq 15 at 100 cd/m²: 17.25·atan(1.4·2 + 0.35) + 25.72 ≈ 48.5 cycles per degree.
+/// assert!((acuity(100.0).get() - (17.25 * 3.15f64.atan() + 25.72)).abs() < 1e-9);
+/// // Far below starlight eq 15 turns negative; the floor keeps a blur size finite.
+/// assert!(acuity_unclamped(1e-12) < 0.0);
+/// assert_eq!(acuity(1e-12).get(), ACUITY_FLOOR);
+/// assert_eq!(acuity(f64::NAN).get(), ACUITY_FLOOR);
+/// ```
 #[must_use]
 pub fn acuity(la: f64) -> CyclesPerDegree {
     let r = acuity_unclamped(la);

@@ -235,6 +235,20 @@ pub fn blur_sizes(
 ///
 /// # Errors
 /// As [`blur_to_acuity_with`].
+///
+/// ```
+/// use ndarray::Array3;
+/// use vismatch_acuity::blur_to_acuity;
+///
+/// // One-pixel stripes seen at 20 pixels per degree, on a 2 × 1 foveal grid whose left sample is
+/// // adapted to daylight (eq 15: 48 cycles/degree, finer than the picture) and right one to
+/// // 0.001 cd/m² (3 cycles/degree: a box of 20/6 = 3.3 pixels).
+/// let stripes = Array3::from_shape_fn((8, 16, 3), |(_, x, _)| (x % 2) as f32);
+/// let out = blur_to_acuity(stripes.view(), &[100.0, 1e-3], &[20.0; 2], 2, 1)?;
+/// assert_eq!(out[[4, 0, 0]], stripes[[4, 0, 0]]); // the left edge: untouched
+/// assert!((out[[4, 15, 0]] - 0.5).abs() < 0.05); // the right edge: the stripes merge into grey
+/// # Ok::<(), vismatch_acuity::AcuityError>(())
+/// ```
 pub fn blur_to_acuity(
     pixels: ArrayView3<f32>,
     la: &[f64],

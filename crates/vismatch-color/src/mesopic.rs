@@ -135,6 +135,26 @@ impl Grid<'_> {
 ///
 /// Pixels with t ≥ 1 are left untouched, bit for bit. A pixel that is processed comes out
 /// finite: non-finite channels count as 0. [`MesopicPass`] is the same one pixel at a time.
+///
+/// ```
+/// use ndarray::Array3;
+/// use vismatch_color::{apply_mesopic, scotopic_from_xyz, Mesopic};
+///
+/// // An XYZ picture in cd/m²: the matrix is the identity and the luminance is Y.
+/// let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let xyz = [0.4f32, 0.5, 0.9];
+/// let mut px = Array3::from_shape_fn((1, 1, 3), |(_, _, c)| xyz[c]);
+/// // The eye adapted to 0.5 cd/m², part of the way up the mesopic ramp.
+/// apply_mesopic(&mut px, [0.0, 1.0, 0.0], &identity, Some((&[0.5], 1, 1)), &Mesopic::paper())?;
+/// let t = (0.5 - 0.0056) / (5.6 - 0.0056);
+/// // The grey: the pixel's eq 13 luminance over white's (2.31), so white would keep its level.
+/// let grey = scotopic_from_xyz(xyz.map(f64::from)) / 2.31;
+/// for c in 0..3 {
+///     let want = t * f64::from(xyz[c]) + (1.0 - t) * grey;
+///     assert!((f64::from(px[[0, 0, c]]) - want).abs() < 1e-6);
+/// }
+/// # Ok::<(), vismatch_color::ColorError>(())
+/// ```
 pub fn apply_mesopic(
     pixels: &mut Array3<f32>,
     lum_coef: [f64; 3],

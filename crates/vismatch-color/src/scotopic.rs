@@ -35,6 +35,16 @@ pub const PCOND_SCOTOPIC_WEIGHTS: [f64; 3] = [0.062, 0.608, 0.330];
 ///   chromaticity eq 13 can use, so the pixel is taken as neutral:
 ///   [`EQUAL_ENERGY_SCOTOPIC_RATIO`]·Y; the same when X is so small that (Y+Z)/X overflows;
 /// - a negative result (possible only with Z < 0) is clamped to 0.
+///
+/// ```
+/// use vismatch_color::scotopic_from_xyz;
+///
+/// // Equal-energy white: Y · (1.33 · (1 + 2) − 1.68) = 2.31 Y.
+/// assert!((scotopic_from_xyz([10.0, 10.0, 10.0]) - 23.1).abs() < 1e-12);
+/// // A blue (much Z) excites the rods far more than a red of the same Y (large X, little Z).
+/// assert!(scotopic_from_xyz([0.2, 1.0, 5.0]) > 10.0 * scotopic_from_xyz([2.0, 1.0, 0.1]));
+/// assert_eq!(scotopic_from_xyz([f64::NAN, 1.0, 1.0]), 0.0);
+/// ```
 #[must_use]
 pub fn scotopic_from_xyz(xyz: [f64; 3]) -> f64 {
     let [x, y, z] = xyz;

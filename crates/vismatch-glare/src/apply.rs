@@ -75,6 +75,20 @@ pub(crate) fn floor_index(pos: f64) -> usize {
 /// [`GlareError::InvalidFraction`] for bad `params`, [`GlareError::GridMismatch`] when
 /// `fw`·`fh` ≠ `veil.len()` or either is 0, [`GlareError::ChannelCount`] unless the last axis
 /// has 3 entries.
+///
+/// ```
+/// use vismatch_glare::{apply_to_picture, VeilParams};
+///
+/// // A 1 × 4 picture of 10 under a 2 × 1 veil grid: no veil on the left sample, 4 on the right.
+/// let mut pixels = ndarray::Array3::<f32>::from_elem((1, 4, 3), 10.0);
+/// apply_to_picture(&mut pixels, &[[0.0; 3], [4.0; 3]], 2, 1, &VeilParams::PAPER)?;
+/// // The samples sit at pixels 1 and 3 of 4: the outer pixels keep the edge veils, the inner
+/// // ones interpolate a quarter and three quarters of the way (eq 11: 0.913 · 10 + Lv).
+/// for (x, lv) in [0.0, 1.0, 3.0, 4.0].into_iter().enumerate() {
+///     assert!((pixels[[0, x, 0]] - (9.13 + lv)).abs() < 1e-5);
+/// }
+/// # Ok::<(), vismatch_glare::GlareError>(())
+/// ```
 pub fn apply_to_picture(
     pixels: &mut Array3<f32>,
     veil: &[[f32; 3]],

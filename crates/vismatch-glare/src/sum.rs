@@ -145,6 +145,26 @@ impl Sources {
 /// [`GlareError::InvalidFraction`] for bad `params`, [`GlareError::LengthMismatch`] when the
 /// slices differ in length, [`GlareError::InvalidDirection`] for a zero-length or non-finite
 /// direction, [`GlareError::InvalidColor`] for a non-finite colour.
+///
+/// ```
+/// use glam::DVec3;
+/// use vismatch_glare::{veil, VeilParams};
+///
+/// // Samples at 0°, 5° and 10° along a line, and one outside the projection; the first is lit.
+/// let at = |deg: f64| Some(DVec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos()));
+/// let dirs = [at(0.0), at(5.0), at(10.0), None];
+/// let colors = [[100.0f32; 3], [0.0; 3], [0.0; 3], [100.0; 3]];
+/// let lv = veil(&dirs, &colors, &VeilParams::PAPER)?;
+/// // The middle sample sees the light and the dark sample both 5° away: half the light.
+/// assert!((lv[1][0] - 0.087 * 50.0).abs() < 1e-4);
+/// // The third sees the light at 10° and the dark at 5°: w = cos θ/θ² weighs the light less.
+/// let w = |deg: f64| deg.to_radians().cos() / deg.to_radians().powi(2);
+/// let want = 0.087 * 100.0 * w(10.0) / (w(10.0) + w(5.0));
+/// assert!((f64::from(lv[2][0]) - want).abs() < 1e-4);
+/// // A sample with no direction neither receives nor casts a veil.
+/// assert_eq!(lv[3], [0.0; 3]);
+/// # Ok::<(), vismatch_glare::GlareError>(())
+/// ```
 pub fn veil(
     directions: &[Option<DVec3>],
     colors: &[[f32; 3]],

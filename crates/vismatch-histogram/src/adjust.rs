@@ -147,6 +147,33 @@ pub enum Adjustment {
 /// the result is [`Adjustment::NoCompressionNeeded`]; otherwise every bin above its ceiling, taken
 /// at the bin centre, is cut to it, and the loop stops when the trimmings are at most `tolerance`
 /// of the total chosen by the [`StopRule`].
+///
+/// ```
+/// use vismatch_histogram::{
+///     adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, HistogramSpec, LogHistogram,
+/// };
+///
+/// // 300 samples of a room (1 – 10 cd/m²), 60 of the view outside (10 – 10⁴ cd/m²), spread
+/// // evenly in log luminance, for a 1 – 100 cd/m² display.
+/// let mut samples: Vec<f64> = (0..300).map(|i| 10f64.powf(f64::from(i) / 300.0)).collect();
+/// samples.extend((0..60).map(|i| 10f64.powf(1.0 + 3.0 * f64::from(i) / 59.0)));
+/// let hist = LogHistogram::from_samples(&samples, &HistogramSpec::paper())?;
+/// let display = DisplayRange::new(100.0, 100.0)?;
+/// let curve = |ceiling| match adjust(&hist, &display, &AdjustOptions::paper(ceiling)) {
+///     Ok(Adjustment::Compressed { curve, .. }) => Ok(curve),
+///     Ok(Adjustment::NoCompressionNeeded { .. }) => panic!("four decades into two: compressed"),
+///     Err(e) => Err(e),
+/// };
+/// let (naive, linear) = (curve(Ceiling::None)?, curve(Ceiling::Linear)?);
+/// // Naive equalisation (eq 4) stretches the crowded room beyond its real contrast (dLd/dLw >
+/// // Ld/Lw); the linear ceiling (eq 5c) stops at it, but for what the last pass trimmed.
+/// let lw = 5.0;
+/// assert!(naive.slope(lw) > 1.2 * naive.display_luminance(lw) / lw);
+/// let c = linear.convergence();
+/// let overshoot = c.pass_total / (c.pass_total - c.last_trimmings);
+/// assert!(linear.slope(lw) <= overshoot * linear.display_luminance(lw) / lw * (1.0 + 1e-12));
+/// # Ok::<(), vismatch_histogram::HistogramError>(())
+/// ```
 pub fn adjust(
     hist: &LogHistogram,
     display: &DisplayRange,

@@ -68,6 +68,18 @@ impl LogHistogram {
     /// `pcond`, it pulls the minimum below the floor (so the pcond rule prepends no bin), and it
     /// is tallied, with every other sample below the floor, in [`Rejected::below`]. Fails with
     /// [`HistogramError::NoVisibleSamples`] when nothing visible remains.
+    ///
+    /// ```
+    /// use vismatch_histogram::{HistogramSpec, LogHistogram};
+    ///
+    /// // Four foveal samples, one below the paper's floor of 10⁻⁴ cd/m².
+    /// let hist = LogHistogram::from_samples(&[1e-6, 1.0, 10.0, 100.0], &HistogramSpec::paper())?;
+    /// assert_eq!(hist.bins(), 100);
+    /// // From the floor (the darkest sample is below it) to the brightest sample.
+    /// assert_eq!((hist.bw_min(), hist.bw_max()), (1e-4f64.ln(), 100f64.ln()));
+    /// assert_eq!((hist.total(), hist.rejected().below), (3.0, 1)); // the dark one goes black
+    /// # Ok::<(), vismatch_histogram::HistogramError>(())
+    /// ```
     pub fn from_samples(samples: &[f64], spec: &HistogramSpec) -> Result<Self, HistogramError> {
         let (lo, hi) = extrema(samples);
         let mut builder = HistogramBuilder::for_extrema(lo, hi, samples.len(), spec)?;

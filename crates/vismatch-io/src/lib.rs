@@ -218,6 +218,22 @@ impl HdrPicture {
 /// magic 76 2f 31 01, `PF`/`Pf`) whatever its extension.
 ///
 /// LDR files (PNG, JPEG, TIFF) are [`IoError::Unsupported`]: they carry no luminance.
+///
+/// ```
+/// use std::path::Path;
+/// use vismatch_io::{read_picture, IoError, Limits, PictureFormat};
+///
+/// // The sunny office the workspace ships: a RADIANCE picture with a VIEW= line.
+/// let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+/// let office = read_picture(&root.join("tests/data/valid/sunny-office.hdr"), &Limits::default())?;
+/// assert_eq!((office.width(), office.height()), (512, 384));
+/// assert_eq!(office.info.format, PictureFormat::RadianceRgbe);
+/// assert!(office.info.view.as_deref().is_some_and(|v| v.contains("-vh 72")));
+/// // A file that is not a picture is an error that says so, never a panic.
+/// let manifest = root.join("Cargo.toml");
+/// assert!(matches!(read_picture(&manifest, &Limits::default()), Err(IoError::Invalid(_))));
+/// # Ok::<(), IoError>(())
+/// ```
 pub fn read_picture(path: &Path, limits: &Limits) -> Result<HdrPicture, IoError> {
     // A large buffer: the RADIANCE reader takes its scanlines a buffer at a time.
     let mut reader = BufReader::with_capacity(1 << 20, File::open(path)?);

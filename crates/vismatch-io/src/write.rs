@@ -138,6 +138,24 @@ impl WriteOptions {
 /// The write is atomic: the data go to a temporary file in the same directory, renamed over
 /// `path` only when complete, so a failed write leaves an existing `path` untouched. Options
 /// are checked before anything is created.
+///
+/// ```
+/// use vismatch_io::{read_picture, write_picture, IoError, Limits, OutputFormat, WriteOptions};
+///
+/// let dir = tempfile::tempdir()?;
+/// let ramp = |(y, x, c): (usize, usize, usize)| (y * 9 + x * 3 + c) as f32 / 4.0;
+/// let pixels = ndarray::Array3::from_shape_fn((2, 3, 3), ramp);
+/// let pfm = dir.path().join("ramp.pfm");
+/// write_picture(&pfm, pixels.view(), OutputFormat::Pfm, &WriteOptions::default())?;
+/// assert_eq!(read_picture(&pfm, &Limits::default())?.pixels, pixels); // f32 kept exactly
+/// // Options are checked before anything is created.
+/// let png = dir.path().join("ramp.png");
+/// let opts = WriteOptions { depth: Some(12), ..WriteOptions::default() };
+/// let refused = write_picture(&png, pixels.view(), OutputFormat::Png, &opts);
+/// assert!(matches!(refused, Err(IoError::InvalidArgument(_))));
+/// assert!(!png.exists());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn write_picture(
     path: &Path,
     pixels: ArrayView3<f32>,

@@ -81,6 +81,18 @@ fn log10_threshold_above_floor(x: f64) -> f64 {
 ///
 /// `la` ≤ 0, subnormal or NaN returns the scotopic floor 10^−2.86 ≈ 1.38·10⁻³ cd/m² (darkness is
 /// the limit of small La); `+∞` returns `+∞`. The result is always > 0 and never NaN.
+///
+/// ```
+/// use vismatch_tvi::threshold;
+///
+/// // An office at 100 cd/m²: cones, Weber's law, a 5.6 % step is just visible.
+/// assert!((threshold(100.0) / 100.0 - 10f64.powf(-1.255)).abs() < 1e-12);
+/// // Moonlight, 0.01 cd/m²: the rods' branch, (0.405 · (−2) + 1.6)^2.18 − 2.86 in log10.
+/// assert!((threshold(0.01).log10() - (0.79f64.powf(2.18) - 2.86)).abs() < 1e-12);
+/// // Darkness gets the rods' absolute threshold, and nothing gives NaN.
+/// assert_eq!(threshold(0.0), 10f64.powf(-2.86));
+/// assert_eq!(threshold(f64::NAN), threshold(0.0));
+/// ```
 #[must_use]
 pub fn threshold(la: f64) -> f64 {
     if la.is_nan() || la < f64::MIN_POSITIVE {

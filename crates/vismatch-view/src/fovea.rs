@@ -210,6 +210,25 @@ pub fn pfilt_box_filter(pixels: ArrayView3<f32>, fw: usize, fh: usize) -> Array3
 impl FovealImage {
     /// Build the foveal image of `pixels` for `view`: box filter, luminance
     /// (`lum_coef` · rgb, in cd/m² per raw unit), directions and solid angles.
+    ///
+    /// ```
+    /// use ndarray::Array3;
+    /// use vismatch_view::fovea::{foveal_size, FoveaRule};
+    /// use vismatch_view::{FovealImage, View, ViewOptions};
+    ///
+    /// // 40 × 20 pixels of a 20° × 10° view: 2·tan(10°)/1° = 20.2 by 2·tan(5°)/1° = 10.0 cells.
+    /// let opts = ViewOptions::parse("-vtv -vh 20 -vv 10")?;
+    /// let view = View::resolve(&opts, None, None, 40, 20, 1.0)?.expect("a view");
+    /// let size = foveal_size(&view, 40, 20, FoveaRule::Paper);
+    /// assert_eq!(size, (20, 10));
+    /// // The left half 1, the right half 3 (raw units); luminance weights in cd/m² per unit.
+    /// let pixels = Array3::from_shape_fn((20, 40, 3), |(_, x, _)| if x < 20 { 1.0 } else { 3.0 });
+    /// let fovea = FovealImage::new(pixels.view(), &view, size, [0.25, 0.5, 0.25]);
+    /// // Each sample is the mean of its 2 × 2 pixels.
+    /// assert_eq!((fovea.luminance[0], fovea.luminance[19]), (1.0, 3.0));
+    /// assert!(fovea.direction.iter().all(Option::is_some));
+    /// # Ok::<(), vismatch_view::ViewError>(())
+    /// ```
     pub fn new(
         pixels: ArrayView3<f32>,
         view: &View,
@@ -341,6 +360,20 @@ pub fn sample_geometry(view: &View, fw: usize, fh: usize) -> (Vec<Option<DVec3>>
 /// what the acuity filter (eq 15) compares the eye's resolution with. From the angle between the
 /// directions of neighbouring pixels there (mean of both axes); cells outside
 /// the projection take the mean of the others.
+///
+/// ```
+/// use vismatch_view::fovea::pixels_per_degree;
+/// use vismatch_view::{View, ViewOptions};
+///
+/// // 180 pixels across a 90° perspective view: the view plane is 2 units wide, so a pixel at the
+/// // centre spans 2/180 rad and there are 180/114.6 = π/2 pixels per degree; more off axis.
+/// let opts = ViewOptions::parse("-vtv -vh 90 -vv 90")?;
+/// let view = View::resolve(&opts, None, None, 180, 180, 1.0)?.expect("a view");
+/// let ppd = pixels_per_degree(&view, 180, 180, 3, 3);
+/// assert!((ppd[4] - std::f64::consts::FRAC_PI_2).abs() < 1e-3);
+/// assert!(ppd[0] > 1.5 * ppd[4]);
+/// # Ok::<(), vismatch_view::ViewError>(())
+/// ```
 pub fn pixels_per_degree(view: &View, w: usize, h: usize, fw: usize, fh: usize) -> Vec<f64> {
     let (dx, dy) = (0.5 / w.max(1) as f64, 0.5 / h.max(1) as f64);
     let angle = |a: Option<DVec3>, b: Option<DVec3>| -> Option<f64> {

@@ -240,6 +240,22 @@ impl View {
     /// about views a picture's header may get wrong, not about what the
     /// caller asked for (regression: issue 6, `--fov 0.5` was silently
     /// replaced by 40°).
+    ///
+    /// ```
+    /// use vismatch_view::{Projection, View, ViewOptions};
+    ///
+    /// // The sunny office's VIEW= line, on its 512 × 384 pixels.
+    /// let opts = ViewOptions::parse("-vtv -vd -0.08 -1 -0.07 -vu 0 0 1 -vh 72 -vv 57.17")?;
+    /// let view = View::resolve(&opts, None, None, 512, 384, 1.0)?.expect("a usable view");
+    /// assert_eq!(view.projection, Projection::Perspective);
+    /// assert_eq!((view.horiz, view.vert), (72.0, 57.17));
+    /// // A field of view given by the caller wins; the vertical angle follows the picture's shape.
+    /// let wide = View::resolve(&opts, None, Some((90.0, None)), 512, 384, 1.0)?.expect("a view");
+    /// assert!((wide.vert - 2.0 * 0.75f64.atan().to_degrees()).abs() < 1e-9);
+    /// // No view at all: `None`, and the caller takes pcond's 40° rule (`view::default_view`).
+    /// assert_eq!(View::resolve(&ViewOptions::default(), None, None, 512, 384, 1.0)?, None);
+    /// # Ok::<(), vismatch_view::ViewError>(())
+    /// ```
     pub fn resolve(
         opts: &ViewOptions,
         projection: Option<Projection>,
@@ -390,6 +406,21 @@ impl View {
     /// `x` from the left edge and `y` from the BOTTOM edge (RADIANCE's
     /// convention), or `None` outside the projection's image (the corners
     /// of a fisheye).
+    ///
+    /// ```
+    /// use vismatch_view::{View, ViewOptions};
+    ///
+    /// let fisheye = ViewOptions::parse("-vta -vh 180 -vv 180")?; // angular: equal angle per pixel
+    /// let view = View::resolve(&fisheye, None, None, 64, 64, 1.0)?.expect("a view");
+    /// let centre = view.direction(0.5, 0.5).expect("inside");
+    /// let right = view.direction(1.0, 0.5).expect("inside");
+    /// assert!((centre.dot(right).acos().to_degrees() - 90.0).abs() < 1e-9);
+    /// // A 360° fisheye fills a circle: its corners look nowhere.
+    /// let all = ViewOptions::parse("-vta -vh 360 -vv 360")?;
+    /// let all = View::resolve(&all, None, None, 64, 64, 1.0)?.expect("a view");
+    /// assert_eq!(all.direction(0.0, 0.0), None);
+    /// # Ok::<(), vismatch_view::ViewError>(())
+    /// ```
     pub fn direction(&self, x: f64, y: f64) -> Option<DVec3> {
         let (f, r, u) = self.frame();
         let sx = x - 0.5 + self.shift;
