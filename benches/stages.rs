@@ -11,6 +11,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use ndarray::Array3;
 use std::hint::black_box;
+use vismatch::glare::{VeilEdges, VeilParams};
 use vismatch::histogram::{
     adjust, AdjustOptions, Ceiling, DisplayRange, HistogramSpec, LogHistogram,
 };
@@ -19,10 +20,10 @@ use vismatch::io::{
     WriteOptions,
 };
 use vismatch::pipeline::{
-    census, fovea::FovealImage, luminance_coefficients, lut::PixelScale, map_picture, output_space,
-    decide_effects, run, Config, Effect, Mapping, Pending, RunOptions, Target, View, ViewOptions,
+    census, decide_effects, fovea::FovealImage, luminance_coefficients, lut::PixelScale,
+    map_picture, output_space, run, Config, Effect, Mapping, Pending, RunOptions, Target, View,
+    ViewOptions,
 };
-use vismatch::glare::{VeilEdges, VeilParams};
 
 const W: usize = 4096;
 const H: usize = 3072;

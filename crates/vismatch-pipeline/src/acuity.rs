@@ -8,7 +8,7 @@ use crate::decision::{EffectDecision, Prediction};
 use crate::error::PipelineError;
 use crate::fovea::FovealImage;
 use crate::picture::Picture;
-use crate::report::ms_since;
+use crate::timing::ms_since;
 use std::time::Instant;
 
 /// The acuity stage: as `upfront` decided (pcond's rules, made before the veil), else as

@@ -423,7 +423,7 @@ pub(crate) fn stage(
         (luminances(pixels.view(), plan.coef), None)
     };
     let stats = stats(&lum);
-    Ok(CensusStage { pixels, census, lum, cells, stats, ms: crate::report::ms_since(t) })
+    Ok(CensusStage { pixels, census, lum, cells, stats, ms: crate::timing::ms_since(t) })
 }
 
 #[cfg(test)]

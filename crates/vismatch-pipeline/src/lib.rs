@@ -53,6 +53,7 @@ pub mod points;
 pub mod report;
 pub mod rules;
 mod run;
+mod timing;
 mod veil;
 
 pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING};

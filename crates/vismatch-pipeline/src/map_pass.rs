@@ -11,7 +11,7 @@ use crate::mapping::Mapping;
 use crate::picture::Picture;
 use crate::plan::Plan;
 use crate::plan::{GamutClip, OutputSpace};
-use crate::report::ms_since;
+use crate::timing::ms_since;
 use ndarray::Array3;
 use rayon::prelude::*;
 use std::time::Instant;

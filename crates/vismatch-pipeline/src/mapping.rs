@@ -7,8 +7,8 @@ use crate::config::{Config, Contrast};
 use crate::counting::{build_histogram, Counted};
 use crate::error::PipelineError;
 use crate::plan::Plan;
-use crate::report::ms_since;
 use crate::rules::Rules;
+use crate::timing::ms_since;
 use serde::Serialize;
 use std::time::Instant;
 use vismatch_histogram::{

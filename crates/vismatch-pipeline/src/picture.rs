@@ -2,7 +2,7 @@
 //! but not yet written into it.
 
 use crate::error::PipelineError;
-use crate::report::ms_since;
+use crate::timing::ms_since;
 use ndarray::Array3;
 use std::time::Instant;
 use vismatch_acuity::AcuityBlur;

@@ -230,7 +230,4 @@ impl Report {
     }
 }
 
-/// Milliseconds since `t`.
-pub fn ms_since(t: std::time::Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
-}
+pub use crate::timing::ms_since;

@@ -9,7 +9,7 @@ use crate::decision::EffectDecision;
 use crate::error::PipelineError;
 use crate::fovea::FovealImage;
 use crate::picture::FovealVeil;
-use crate::report::ms_since;
+use crate::timing::ms_since;
 use ndarray::Array3;
 use std::time::Instant;
 use vismatch_glare::VeilSum;
