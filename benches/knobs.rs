@@ -79,7 +79,7 @@ fn knobs(c: &mut Criterion) {
     // The histogram adjustment: bins and tolerance, on 2000 samples over six decades.
     let samples: Vec<f64> = (0..2000).map(|k| 1e-2 * 1e6f64.powf(f64::from(k) / 2000.0)).collect();
     let display = DisplayRange::new(100.0, 100.0).expect("display");
-    let tvi = vismatch::tvi::threshold;
+    let tvi = vismatch::tvi::ceiling_ratio;
     let mut g = c.benchmark_group("histogram");
     for bins in [50, 100, 1000] {
         let spec = HistogramSpec { bins, ..HistogramSpec::paper() };

@@ -62,7 +62,7 @@ fn stages(c: &mut Criterion) {
     );
     let fov = FovealImage::new(pixels.view(), &v, fsize, coef);
     let display = DisplayRange::new(100.0, 100.0).expect("display");
-    let tvi = vismatch::tvi::threshold;
+    let tvi = vismatch::tvi::ceiling_ratio;
     let hist = LogHistogram::from_samples(&fov.luminance, &HistogramSpec::paper()).expect("hist");
     let lum = census::luminances(pixels.view(), coef);
     let curve = match adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&tvi)))

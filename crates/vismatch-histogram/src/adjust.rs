@@ -1,10 +1,9 @@
 //! Histogram adjustment: naive equalisation and the linear and human ceilings (paper eq 2-7,
 //! DESIGN §1.8).
 
-use std::fmt;
-
+use crate::ceiling::checked_ratio;
 use crate::curve::{cumulative, Convergence, ToneCurve};
-use crate::{DisplayRange, HistogramError, LogHistogram};
+use crate::{human_ceiling, linear_ceiling, Ceiling, DisplayRange, HistogramError, LogHistogram};
 
 /// The paper's and `pcond`'s convergence tolerance (`CVRATIO`, pcond3.c): trimming stops when a
 /// pass trims at most this fraction, and no compression is needed once the histogram has shrunk
@@ -15,31 +14,6 @@ pub const DEFAULT_TOLERANCE: f64 = 0.025;
 /// under [`StopRule::OriginalTotal`] and 148 under [`StopRule::CurrentTotal`] (every pass but the
 /// last trims more than 2.5 %, and the loop ends once the total is below 2.5 % of the original).
 pub const DEFAULT_MAX_ITERATIONS: usize = 1000;
-
-/// The bound on the mapping's slope that the histogram is trimmed to.
-#[derive(Clone, Copy, Default)]
-pub enum Ceiling<'a> {
-    /// Naive histogram equalisation (eq 3-4): no ceiling, no trimming.
-    None,
-    /// Never exaggerate contrast beyond the linear operator: f(b) ≤ T·Δb/(ln Ldmax − ln Ldmin)
-    /// (eq 5c); `pcond` without `-s`.
-    #[default]
-    Linear,
-    /// Never make visible what the viewer could not see: dLd/dLw ≤ ΔLt(Ld)/ΔLt(Lw), i.e.
-    /// f(b) ≤ ΔLt(Ld)/ΔLt(Lw) · T·Δb·Lw/((ln Ldmax − ln Ldmin)·Ld) (eq 7c), `pcond -s`. Carries
-    /// the threshold function ΔLt(L) in cd/m² (pass `&vismatch_tvi::threshold`).
-    Human(&'a (dyn Fn(f64) -> f64 + Sync)),
-}
-
-impl fmt::Debug for Ceiling<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::None => "None",
-            Self::Linear => "Linear",
-            Self::Human(_) => "Human(..)",
-        })
-    }
-}
 
 /// When the trimming loop stops (DESIGN §1.8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -140,8 +114,8 @@ pub enum Adjustment {
 }
 
 /// Adjusts `hist` for `display`: naive equalisation ([`Ceiling::None`]), or repeated trimming to
-/// the linear (eq 5c) or human (eq 7c) ceiling with Ld from the current P, until the stopping
-/// rule holds (DESIGN §1.8, paper §4.4-4.5).
+/// the linear ([`linear_ceiling`], eq 5c) or human ([`human_ceiling`], eq 7c) ceiling with Ld
+/// from the current P, until the stopping rule holds (DESIGN §1.8, paper §4.4-4.5).
 ///
 /// Each pass computes T and P from the current histogram; if T ≤ `tolerance` × the original total
 /// the result is [`Adjustment::NoCompressionNeeded`]; otherwise every bin above its ceiling, taken
@@ -165,7 +139,7 @@ pub fn adjust(
         let cum = cumulative(&counts, total);
         ToneCurve::new(hist.bw_min(), hist.bw_max(), cum, counts, *display, convergence)
     };
-    let threshold = match opts.ceiling {
+    let ratio = match opts.ceiling {
         Ceiling::None => {
             let convergence =
                 Convergence { original_total: original, pass_total: original, last_trimmings: 0.0 };
@@ -173,7 +147,7 @@ pub fn adjust(
             return Ok(Adjustment::Compressed { curve, iterations: 0, trimmed_fraction: 0.0 });
         }
         Ceiling::Linear => None,
-        Ceiling::Human(f) => Some(f),
+        Ceiling::Human(ratio) => Some(ratio),
     };
     let floor = opts.tolerance * original;
     let mut iterations = 0;
@@ -189,18 +163,20 @@ pub fn adjust(
         iterations += 1;
         let cum = cumulative(&counts, total);
         let before = counts.clone();
-        // T·Δb/(ln Ldmax − ln Ldmin): the linear ceiling (eq 5c), and the human ceiling's factor.
-        let linear = total * db / span;
+        let linear = linear_ceiling(total, db, display);
         let mut trimmings = 0.0;
         for (i, count) in counts.iter_mut().enumerate() {
-            let ceiling = match threshold {
+            let ceiling = match ratio {
                 None => linear,
-                Some(dlt) => {
+                Some(ratio) => {
                     let bw = hist.bin_center(i);
                     let lw = bw.exp();
                     // Ld at the bin centre from the current P (eq 4), P halfway between edges.
+                    // Ld lies within [Ldmin, Ldmax] and Lw is a bin centre, both finite, so the
+                    // model's rule for two infinite thresholds (∞/∞) never applies here: the
+                    // bound is the plain quotient ΔLt(Ld)/ΔLt(Lw), as in pcond's `mkbrmap`.
                     let ld = (bd_min + 0.5 * (cum[i] + cum[i + 1]) * span).exp();
-                    linear * thresholds_ratio(dlt, ld, lw)? * lw / ld
+                    human_ceiling(linear, checked_ratio(ratio, ld, lw)?, lw, ld)
                 }
             };
             if *count > ceiling {
@@ -229,29 +205,5 @@ pub fn adjust(
             };
             return Ok(Adjustment::Compressed { curve, iterations, trimmed_fraction });
         }
-    }
-}
-
-/// ΔLt(Ld)/ΔLt(Lw) from a caller's threshold function, checked (eq 7).
-fn thresholds_ratio(
-    dlt: &(dyn Fn(f64) -> f64 + Sync),
-    ld: f64,
-    lw: f64,
-) -> Result<f64, HistogramError> {
-    let checked = |l: f64| {
-        let t = dlt(l);
-        if t > 0.0 {
-            Ok(t)
-        } else {
-            Err(HistogramError::InvalidThreshold { luminance: l, value: t })
-        }
-    };
-    let (td, tw) = (checked(ld)?, checked(lw)?);
-    let r = td / tw;
-    if r.is_nan() {
-        // ∞/∞: both thresholds unbounded; treat as the Weber limit, ratio of luminances.
-        Ok(ld / lw)
-    } else {
-        Ok(r)
     }
 }

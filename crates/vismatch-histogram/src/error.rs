@@ -89,12 +89,16 @@ pub enum HistogramError {
         /// Fraction of the original total trimmed so far.
         trimmed_fraction: f64,
     },
-    /// The threshold function given to [`crate::Ceiling::Human`] returned a value that is not a
-    /// positive number.
-    #[error("threshold function returned {value} at {luminance} cd/m² (expected > 0, not NaN)")]
-    InvalidThreshold {
-        /// Luminance it was evaluated at.
-        luminance: f64,
+    /// The slope bound ΔLt(Ld)/ΔLt(Lw) given to [`crate::Ceiling::Human`] returned a value that
+    /// is not a positive number.
+    #[error(
+        "ceiling ratio ΔLt(Ld)/ΔLt(Lw) is {value} at Ld {ld} cd/m², Lw {lw} cd/m² (expected > 0, not NaN)"
+    )]
+    InvalidCeilingRatio {
+        /// Display luminance it was evaluated at, cd/m².
+        ld: f64,
+        /// World luminance it was evaluated at, cd/m².
+        lw: f64,
         /// What it returned.
         value: f64,
     },

@@ -9,9 +9,11 @@
 //! 2. Describe the display with [`DisplayRange`]. If [`fits_display`] holds, the scene's range
 //!    fits and the [`LinearOperator`] is the answer.
 //! 3. Otherwise [`adjust`] the histogram with a [`Ceiling`]: none (naive equalisation, eq 3-4),
-//!    linear (eq 5c) or human (eq 7c, give it a threshold function such as
-//!    `vismatch_tvi::threshold`). It returns a [`ToneCurve`], or says no compression is needed —
-//!    use the linear operator then too.
+//!    linear or human. Each pass cuts every bin to [`linear_ceiling`] (eq 5c) or to
+//!    [`human_ceiling`] (eq 7c), whose eq 7 bound ΔLt(Ld)/ΔLt(Lw) comes from the threshold
+//!    model: give [`Ceiling::Human`] a function of (Ld, Lw) such as
+//!    `vismatch_tvi::ceiling_ratio`. It returns a [`ToneCurve`], or says no compression is
+//!    needed — use the linear operator then too.
 //! 4. Map each pixel with [`ToneCurve::display_luminance`] and encode with [`display_relative`].
 //!
 //! ```
@@ -64,6 +66,7 @@
 //! negative luminances to Ldmin.
 
 mod adjust;
+mod ceiling;
 mod curve;
 mod display;
 mod error;
@@ -72,9 +75,10 @@ mod linear;
 mod spec;
 
 pub use adjust::{
-    adjust, AdjustOptions, Adjustment, Ceiling, FinalCumulative, StopRule, DEFAULT_MAX_ITERATIONS,
+    adjust, AdjustOptions, Adjustment, FinalCumulative, StopRule, DEFAULT_MAX_ITERATIONS,
     DEFAULT_TOLERANCE,
 };
+pub use ceiling::{human_ceiling, linear_ceiling, Ceiling};
 pub use curve::{Convergence, ToneCurve};
 pub use display::{
     display_relative, fits_display, DisplayRange, MAX_DISPLAY_RANGE, MIN_DISPLAY_MAX,

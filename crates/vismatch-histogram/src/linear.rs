@@ -1,6 +1,7 @@
 //! The linear operator (DESIGN §1.11): used when the scene fits the display, when the histogram
 //! needs no compression, or on request.
 
+use crate::ceiling::checked_ratio;
 use crate::{Ceiling, DisplayRange, HistogramError, LogHistogram};
 
 /// Ld = scale · Lw, clamped to the display.
@@ -22,7 +23,9 @@ impl LinearOperator {
     /// The scale that maps the log-average world luminance `log_avg_lw` (cd/m²;
     /// [`LogHistogram::log_average`]) to the display's log-middle √(Ldmin·Ldmax) — or, with
     /// [`Ceiling::Human`], Ward's contrast-based factor ΔLt(√(Ldmin·Ldmax))/ΔLt(Lw,avg), which
-    /// maps a threshold step at the world adaptation to a threshold step on the display.
+    /// maps a threshold step at the world adaptation to a threshold step on the display. That
+    /// factor is the eq 7 slope bound at (√(Ldmin·Ldmax), Lw,avg), so it is taken from the
+    /// ceiling's own bound; it must be finite and positive.
     ///
     /// This is `pcond`'s automatic `scalef` (`mapimage`, pcond.c): `Lb(½(Bldmax+Bldmin)) /
     /// Lb(bwavg)`, or `htcontrs` of both with `-s`. pcond then folds in 179/(EXPOSURE·Ldmax) to
@@ -38,19 +41,7 @@ impl LinearOperator {
         let mid = (display.ld_min() * display.ld_max()).sqrt();
         let scale = match ceiling {
             Ceiling::None | Ceiling::Linear => mid / log_avg_lw,
-            Ceiling::Human(dlt) => {
-                let (td, tw) = (dlt(mid), dlt(log_avg_lw));
-                if !(td > 0.0 && td.is_finite()) {
-                    return Err(HistogramError::InvalidThreshold { luminance: mid, value: td });
-                }
-                if !(tw > 0.0 && tw.is_finite()) {
-                    return Err(HistogramError::InvalidThreshold {
-                        luminance: log_avg_lw,
-                        value: tw,
-                    });
-                }
-                td / tw
-            }
+            Ceiling::Human(ratio) => checked_ratio(*ratio, mid, log_avg_lw)?,
         };
         Self::with_scale(scale, display)
     }

@@ -4,6 +4,7 @@ use vismatch_histogram::{
     adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative, HistogramError,
     HistogramSpec, LogHistogram, StopRule, ToneCurve,
 };
+use vismatch_tvi::{Ferwerda1996, PcondThreshold, ThresholdModel};
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol
@@ -89,7 +90,7 @@ fn weber_thresholds_make_the_human_ceiling_linear() {
     // With ΔLt(L) = L the ratio ΔLt(Ld)/ΔLt(Lw) is Ld/Lw and eq 7c reduces to eq 5c.
     let hist = four_bins();
     let display = DisplayRange::default();
-    let weber = |l: f64| 0.01 * l;
+    let weber = |ld: f64, lw: f64| (0.01 * ld) / (0.01 * lw);
     let human = adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&weber))).expect("ok");
     let linear = adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Linear)).expect("ok");
     let ((h, hi, _), (l, li, _)) = (compressed(human), compressed(linear));
@@ -184,10 +185,17 @@ fn invalid_options_and_empty_histograms_are_errors() {
     let empty = LogHistogram::new(0.0, 1.0, 10).expect("bounds");
     let err = adjust(&empty, &display, &AdjustOptions::default()).expect_err("empty");
     assert_eq!(err.to_string(), "histogram total 0 (expected > 0)", "message");
-    let nan = |_: f64| f64::NAN;
+    let nan = |_: f64, _: f64| f64::NAN;
     let err =
         adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&nan))).expect_err("NaN");
-    assert!(matches!(err, HistogramError::InvalidThreshold { .. }), "{err}");
+    assert!(matches!(err, HistogramError::InvalidCeilingRatio { .. }), "{err}");
+    let zero = |_: f64, _: f64| 0.0;
+    let err =
+        adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&zero))).expect_err("zero");
+    assert!(
+        err.to_string().starts_with("ceiling ratio ΔLt(Ld)/ΔLt(Lw) is 0 at Ld "),
+        "message names the value: {err}"
+    );
 }
 
 #[test]
@@ -215,4 +223,69 @@ fn curve_handles_non_finite_input() {
     }
     assert_eq!(curve.log_display(f64::NAN), lo.ln(), "NaN Bw");
     assert_eq!(curve.table().len(), 4, "one row per bin");
+}
+
+/// The eq 7 bound of any threshold model, as [`Ceiling::Human`] takes it.
+fn bound_of<M: ThresholdModel>(model: &M) -> impl Fn(f64, f64) -> f64 + Sync + '_ {
+    |ld, lw| model.ceiling_ratio(ld, lw)
+}
+
+/// Curve bits and passes of one adjustment, or `None` when no compression is needed.
+fn outcome(hist: &LogHistogram, display: &DisplayRange, opts: &AdjustOptions<'_>) -> Vec<u64> {
+    match adjust(hist, display, opts).expect("adjusts") {
+        Adjustment::Compressed { curve, iterations, .. } => {
+            let mut bits: Vec<u64> = curve.cumulative().iter().map(|p| p.to_bits()).collect();
+            bits.push(iterations as u64);
+            bits
+        }
+        Adjustment::NoCompressionNeeded { iterations } => vec![iterations as u64],
+    }
+}
+
+// pcond's `htcontrs` (PcondThreshold) is Table 1 (Ferwerda1996) except below the floor break:
+// its constant 1.38e-3 cd/m² applies below 1.148e-4 cd/m² instead of 10^-2.86 below
+// 10^-3.94 = 1.14815e-4, and its rod branch covers the sliver between the two. So the two models
+// adjust a histogram identically, to the last bit, unless a bin centre or a display luminance
+// lies below 10^-3.94.
+#[test]
+fn pcond_and_table1_thresholds_differ_only_below_the_floor_break() {
+    let floor_break = 10f64.powf(vismatch_tvi::BREAKPOINTS[0]);
+    let (pcond, table1) = (bound_of(&PcondThreshold), bound_of(&Ferwerda1996));
+    let grid: Vec<f64> = (0..=400).map(|k| 10f64.powf(-7.0 + 0.03 * f64::from(k))).collect();
+    let mut differ_below = 0;
+    for &ld in &grid {
+        for &lw in &grid {
+            let same = pcond(ld, lw).to_bits() == table1(ld, lw).to_bits();
+            if ld >= floor_break && lw >= floor_break {
+                assert!(same, "bounds differ at Ld {ld}, Lw {lw} above the floor break");
+            } else if !same {
+                differ_below += 1;
+            }
+        }
+    }
+    assert!(differ_below > 0, "the models differ somewhere below the break");
+
+    // A peak at 0.01-0.02 cd/m² over a spread from 2e-4 to 200 cd/m²: the ceilings cut the peak.
+    let mut peaked: Vec<f64> = (0..400).map(|k| 0.01 * 1.001f64.powi(k)).collect();
+    peaked.extend((0..100).map(|k| 2e-4 * 1.15f64.powi(k)));
+    let bright = LogHistogram::from_samples(&peaked, &HistogramSpec::paper()).expect("samples");
+    // A peak at 1e-5 cd/m² in a spread from 1e-6 to 4000 cd/m², binned with pcond's floor.
+    let mut dimmed: Vec<f64> = (0..400).map(|k| 1e-5 * 1.001f64.powi(k)).collect();
+    dimmed.extend((0..100).map(|k| 1e-6 * 1.25f64.powi(k)));
+    let dim = LogHistogram::from_samples(&dimmed, &HistogramSpec::pcond()).expect("samples");
+    assert!(bright.bw_min().exp() >= floor_break, "bright scene above the break");
+    let displays = [DisplayRange::default(), DisplayRange::new(1.0, 1000.0).expect("dim display")];
+    for options in [AdjustOptions::paper, AdjustOptions::pcond] {
+        let (p, t) = (options(Ceiling::Human(&pcond)), options(Ceiling::Human(&table1)));
+        for d in &displays {
+            let got = outcome(&bright, d, &p);
+            assert!(got.len() > 1 && got[got.len() - 1] >= 2, "{d:?}: trimmed, compressed");
+            assert_eq!(got, outcome(&bright, d, &t), "{d:?}: same bits");
+        }
+        assert_ne!(
+            outcome(&dim, &displays[0], &p),
+            outcome(&dim, &displays[0], &t),
+            "scene below the break"
+        );
+    }
 }

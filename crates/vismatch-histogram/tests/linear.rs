@@ -82,19 +82,27 @@ fn log_average_maps_to_the_display_log_middle() {
 #[test]
 fn human_linear_scale_is_the_threshold_ratio() {
     let d = DisplayRange::new(100.0, 100.0).expect("ok");
-    let dlt = vismatch_tvi::threshold;
-    let op = LinearOperator::from_log_average(0.01, &d, &Ceiling::Human(&dlt)).expect("ok");
+    let ratio = vismatch_tvi::ceiling_ratio;
+    let op = LinearOperator::from_log_average(0.01, &d, &Ceiling::Human(&ratio)).expect("ok");
     let want = vismatch_tvi::threshold(10.0) / vismatch_tvi::threshold(0.01);
     assert!((op.scale() / want - 1.0).abs() < 1e-14, "Ward's factor {} vs {want}", op.scale());
     // A dark scene is scaled less than by matching log-averages, so it stays dim on the display.
     assert!(op.scale() < 10.0 / 0.01, "contrast-based factor below the brightness match");
-    let zero = |_: f64| 0.0;
+    let zero = |_: f64, _: f64| 0.0;
     assert!(
         matches!(
             LinearOperator::from_log_average(1.0, &d, &Ceiling::Human(&zero)),
-            Err(HistogramError::InvalidThreshold { .. })
+            Err(HistogramError::InvalidCeilingRatio { .. })
         ),
-        "zero threshold"
+        "zero bound"
+    );
+    let unbounded = |_: f64, _: f64| f64::INFINITY;
+    assert!(
+        matches!(
+            LinearOperator::from_log_average(1.0, &d, &Ceiling::Human(&unbounded)),
+            Err(HistogramError::InvalidScale { .. })
+        ),
+        "an infinite factor is no scale"
     );
 }
 

@@ -92,14 +92,14 @@ fn linear_ceiling_matches_pcond() {
 #[test]
 fn human_ceiling_matches_pcond_s() {
     let theirs = parse_pairs(include_str!("data/scene3_pcond_s_x.txt"));
-    let dlt = |l: f64| PcondThreshold.threshold(l);
+    let ratio = |ld: f64, lw: f64| PcondThreshold.ceiling_ratio(ld, lw);
     let hist = scene();
-    let ours = curve(&hist, &AdjustOptions::pcond(Ceiling::Human(&dlt))).table();
+    let ours = curve(&hist, &AdjustOptions::pcond(Ceiling::Human(&ratio))).table();
     assert_conforms("pcond -s -x", &ours, &theirs);
     // pcond's mapping lags its last trimming pass; the paper's fresh cumulative is visibly off.
     let fresh = AdjustOptions {
         final_cumulative: FinalCumulative::Trimmed,
-        ..AdjustOptions::pcond(Ceiling::Human(&dlt))
+        ..AdjustOptions::pcond(Ceiling::Human(&ratio))
     };
     let (_, _, off) = worst(&curve(&hist, &fresh).table(), &theirs);
     assert!(off > 0.01, "fresh cumulative differs from pcond by {off:e}");

@@ -194,9 +194,9 @@ proptest! {
     /// The same ceilings on the histograms the pipeline builds (both bin layouts, point samples).
     #[test]
     fn ceilings_hold_on_built_histograms(h in built_histogram(), d in display()) {
-        let dlt = vismatch_tvi::threshold;
+        let ratio = vismatch_tvi::ceiling_ratio;
         for human in [false, true] {
-            let ceiling = if human { Ceiling::Human(&dlt) } else { Ceiling::Linear };
+            let ceiling = if human { Ceiling::Human(&ratio) } else { Ceiling::Linear };
             run(&h, &d, &AdjustOptions::paper(ceiling), human)?;
             run(&h, &d, &AdjustOptions::pcond(ceiling), human)?;
         }
@@ -210,10 +210,10 @@ proptest! {
 
     #[test]
     fn human_ceiling_holds(h in histogram(), d in display()) {
-        let dlt = vismatch_tvi::threshold;
-        run(&h, &d, &AdjustOptions::paper(Ceiling::Human(&dlt)), true)?;
-        run(&h, &d, &AdjustOptions::pcond(Ceiling::Human(&dlt)), true)?;
-        let fresh = AdjustOptions { final_cumulative: FinalCumulative::Trimmed, ..AdjustOptions::pcond(Ceiling::Human(&dlt)) };
+        let ratio = vismatch_tvi::ceiling_ratio;
+        run(&h, &d, &AdjustOptions::paper(Ceiling::Human(&ratio)), true)?;
+        run(&h, &d, &AdjustOptions::pcond(Ceiling::Human(&ratio)), true)?;
+        let fresh = AdjustOptions { final_cumulative: FinalCumulative::Trimmed, ..AdjustOptions::pcond(Ceiling::Human(&ratio)) };
         run(&h, &d, &fresh, true)?;
     }
 

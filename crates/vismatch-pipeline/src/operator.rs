@@ -642,7 +642,7 @@ pub(crate) fn choose_mapping(
 ) -> Result<Mapping, PipelineError> {
     let display = *display;
     let log_average = histogram.log_average().unwrap_or(1.0);
-    let ceiling_fn = vismatch_tvi::threshold;
+    let ceiling_fn = vismatch_tvi::ceiling_ratio;
     let ceiling = match config.contrast {
         Contrast::Human => Ceiling::Human(&ceiling_fn),
         Contrast::Linear => Ceiling::Linear,
