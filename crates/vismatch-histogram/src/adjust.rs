@@ -3,6 +3,7 @@
 
 use crate::ceiling::checked_ratio;
 use crate::curve::{cumulative, Convergence, ToneCurve};
+use crate::enforce::{enforce, Geometry};
 use crate::{human_ceiling, linear_ceiling, Ceiling, DisplayRange, HistogramError, LogHistogram};
 
 /// The paper's and `pcond`'s convergence tolerance (`CVRATIO`, pcond3.c): trimming stops when a
@@ -37,6 +38,31 @@ pub enum FinalCumulative {
     BeforeLastPass,
 }
 
+/// What follows the trimming loop once its stopping rule holds (issue 20).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FinalStep {
+    /// The paper's and `pcond`'s: the curve of the last pass. Its ceilings were computed before
+    /// that pass trimmed, so the curve can be steeper than its ceiling by about what the pass
+    /// trimmed (see [`Convergence`]).
+    #[default]
+    None,
+    /// Rebuild the curve so that its slope is under the ceiling at every world luminance, not
+    /// only at the bin centres of the last pass: dLd/dLw ≤ Ld/Lw for the linear ceiling, and
+    /// dLd/dLw ≤ ΔLt(Ld)/ΔLt(Lw) for the human one with a threshold model whose Weber fraction
+    /// ΔLt(L)/L does not grow with L (Table 1 and `pcond`'s; see [`crate::CEILING_MARGIN`]), up
+    /// to float rounding.
+    ///
+    /// The curve is the fixed point the trimming converges to, built rather than approached: for
+    /// a level μ every bin's slope is min(f(b)/μ, its cap), the cap bounding eq 5c or eq 7c over
+    /// the whole bin from where the curve enters it, and μ is searched for the curve that just
+    /// spans [Ldmin, Ldmax] (at most [`crate::MAX_SWEEPS`] sweeps over the bins; the curve kept
+    /// is under the ceiling whenever the search stops). For the linear ceiling that is eq 5c's
+    /// exact fixed point. When no curve under the ceiling spans the display the result is
+    /// [`Adjustment::NoCompressionNeeded`]. It starts from the histogram the loop's curve would
+    /// use ([`FinalCumulative`]); [`Ceiling::None`] ignores it.
+    Enforce,
+}
+
 /// Options for [`adjust`]. `Default` is the paper with the linear ceiling.
 #[derive(Debug, Clone, Copy)]
 pub struct AdjustOptions<'a> {
@@ -50,6 +76,8 @@ pub struct AdjustOptions<'a> {
     pub max_iterations: usize,
     /// Which histogram the returned curve is built from.
     pub final_cumulative: FinalCumulative,
+    /// What follows the loop: nothing for the paper and `pcond`.
+    pub final_step: FinalStep,
 }
 
 impl Default for AdjustOptions<'_> {
@@ -68,6 +96,7 @@ impl<'a> AdjustOptions<'a> {
             stop_rule: StopRule::OriginalTotal,
             max_iterations: DEFAULT_MAX_ITERATIONS,
             final_cumulative: FinalCumulative::Trimmed,
+            final_step: FinalStep::None,
         }
     }
 
@@ -141,8 +170,12 @@ pub fn adjust(
     };
     let ratio = match opts.ceiling {
         Ceiling::None => {
-            let convergence =
-                Convergence { original_total: original, pass_total: original, last_trimmings: 0.0 };
+            let convergence = Convergence {
+                original_total: original,
+                pass_total: original,
+                last_trimmings: 0.0,
+                final_sweeps: 0,
+            };
             let curve = make_curve(counts, original, convergence);
             return Ok(Adjustment::Compressed { curve, iterations: 0, trimmed_fraction: 0.0 });
         }
@@ -195,14 +228,34 @@ pub fn adjust(
                 original_total: original,
                 pass_total: total,
                 last_trimmings: trimmings,
+                final_sweeps: 0,
             };
-            let curve = match opts.final_cumulative {
-                FinalCumulative::BeforeLastPass => make_curve(before, total, convergence),
+            let (counts, counts_total) = match opts.final_cumulative {
+                FinalCumulative::BeforeLastPass => (before, total),
                 FinalCumulative::Trimmed if trimmed <= floor => {
                     return Ok(Adjustment::NoCompressionNeeded { iterations });
                 }
-                FinalCumulative::Trimmed => make_curve(counts, trimmed, convergence),
+                FinalCumulative::Trimmed => (counts, trimmed),
             };
+            if opts.final_step == FinalStep::None {
+                let curve = make_curve(counts, counts_total, convergence);
+                return Ok(Adjustment::Compressed { curve, iterations, trimmed_fraction });
+            }
+            let geometry =
+                Geometry { bw_min: hist.bw_min(), bin_width: db, display: *display, ratio };
+            let Some(enforced) = enforce(&counts, &geometry)? else {
+                return Ok(Adjustment::NoCompressionNeeded { iterations });
+            };
+            let total: f64 = enforced.counts.iter().sum();
+            let trimmed_fraction =
+                if enforced.level > 0.0 { (1.0 - total / original).clamp(0.0, 1.0) } else { 1.0 };
+            let convergence = Convergence {
+                pass_total: total,
+                last_trimmings: 0.0,
+                final_sweeps: enforced.sweeps,
+                ..convergence
+            };
+            let curve = make_curve(enforced.counts, total, convergence);
             return Ok(Adjustment::Compressed { curve, iterations, trimmed_fraction });
         }
     }

@@ -12,14 +12,19 @@ use crate::DisplayRange;
 /// `pass_total / (pass_total − last_trimmings)`, and the human ceiling by that factor times
 /// exp(ΔBd · last_trimmings / (pass_total − last_trimmings)) (the shift of P moves Ld, and
 /// ΔLt(Ld)/Ld changes at most as fast as 1/Ld).
+///
+/// A curve rebuilt by [`crate::FinalStep::Enforce`] has `last_trimmings` 0 and `pass_total`
+/// its own total: it is under its ceiling.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Convergence {
     /// T of the input histogram.
     pub original_total: f64,
-    /// T at the start of the last pass.
+    /// T at the start of the last pass (the curve's own total after the final step).
     pub pass_total: f64,
-    /// Weight trimmed in the last pass.
+    /// Weight trimmed in the last pass (0 after the final step).
     pub last_trimmings: f64,
+    /// Sweeps over the bins made by [`crate::FinalStep::Enforce`] (0 without it).
+    pub final_sweeps: usize,
 }
 
 /// The adjusted mapping from world to display luminance (eq 4): Bde(Bw) = ln Ldmin +

@@ -16,6 +16,9 @@
 //!    needed — use the linear operator then too.
 //! 4. Map each pixel with [`ToneCurve::display_luminance`] and encode with [`display_relative`].
 //!
+//! The paper's loop stops at a tolerance, so its curve can run a few per cent above its ceiling.
+//! For a curve that never does, set [`AdjustOptions::final_step`] to [`FinalStep::Enforce`].
+//!
 //! ```
 //! use vismatch_histogram::{
 //!     adjust, display_relative, AdjustOptions, Adjustment, Ceiling, DisplayRange, HistogramSpec,
@@ -52,7 +55,8 @@
 //! stopping rule), [`FinalCumulative::BeforeLastPass`] (pcond's mapping lags the last trimming
 //! pass), [`HistogramBuilder::add_point_samples`] (its random point samples), and
 //! [`LogHistogram::fits_display`] (its linear test on the histogram bounds).
-//! [`AdjustOptions::pcond`] and [`HistogramSpec::pcond`] select them together.
+//! [`AdjustOptions::pcond`] and [`HistogramSpec::pcond`] select them together. Neither the paper
+//! nor `pcond` has [`FinalStep::Enforce`]: it is off unless asked for.
 //!
 //! `pcond -x` with the linear operator writes `scalef·EXPOSURE·Lw` (`putmapping`, pcond3.c),
 //! where `scalef` is a pixel multiplier that already contains 179/(EXPOSURE·Ldmax); its values are
@@ -69,20 +73,22 @@ mod adjust;
 mod ceiling;
 mod curve;
 mod display;
+mod enforce;
 mod error;
 mod histogram;
 mod linear;
 mod spec;
 
 pub use adjust::{
-    adjust, AdjustOptions, Adjustment, FinalCumulative, StopRule, DEFAULT_MAX_ITERATIONS,
-    DEFAULT_TOLERANCE,
+    adjust, AdjustOptions, Adjustment, FinalCumulative, FinalStep, StopRule,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE,
 };
 pub use ceiling::{human_ceiling, linear_ceiling, Ceiling};
 pub use curve::{Convergence, ToneCurve};
 pub use display::{
     display_relative, fits_display, DisplayRange, MAX_DISPLAY_RANGE, MIN_DISPLAY_MAX,
 };
+pub use enforce::{CEILING_MARGIN, MAX_SWEEPS, PIECE_DEPTH};
 pub use error::HistogramError;
 pub use histogram::{HistogramBuilder, LogHistogram, Rejected};
 pub use linear::LinearOperator;

@@ -1,8 +1,8 @@
 //! Histogram adjustment against hand-worked cases (paper eq 2-7, DESIGN §1.8).
 
 use vismatch_histogram::{
-    adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative, HistogramError,
-    HistogramSpec, LogHistogram, StopRule, ToneCurve,
+    adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalCumulative, FinalStep,
+    HistogramError, HistogramSpec, LogHistogram, StopRule, ToneCurve,
 };
 use vismatch_tvi::{Ferwerda1996, PcondThreshold, ThresholdModel};
 
@@ -288,4 +288,117 @@ fn pcond_and_table1_thresholds_differ_only_below_the_floor_break() {
             "scene below the break"
         );
     }
+}
+
+// FinalStep::Enforce on the hand-computed histogram. The paper's passes cut bin 1 to
+// c_{n+1} = (2 + c_n)·Δb/ΔBd (the table above); their limit is the fixed point
+// c* = 2·0.4342945/(1 − 0.4342945) = 1.5354076, which the final step constructs: counts
+// [1, c*, 1, 0], T = 3.5354076, and bin 1's slope ΔBd·c*/(T·Δb) = 1 exactly, where the paper's
+// curve (c = 1.635285) is 3.6 % steeper than the linear operator.
+#[test]
+fn enforcing_the_linear_ceiling_reaches_the_fixed_point() {
+    let hist = four_bins();
+    let display = DisplayRange::new(100.0, 100.0).expect("valid display");
+    let slope_in_bin_1 = |c: &ToneCurve| {
+        let lw = 3f64.exp();
+        c.slope(lw) * lw / c.display_luminance(lw)
+    };
+    let (paper, _, _) =
+        compressed(adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Linear)).expect("ok"));
+    assert!(close(slope_in_bin_1(&paper), 1.035787, 1e-6), "paper: {}", slope_in_bin_1(&paper));
+    for base in [AdjustOptions::paper(Ceiling::Linear), AdjustOptions::pcond(Ceiling::Linear)] {
+        let opts = AdjustOptions { final_step: FinalStep::Enforce, ..base };
+        let (curve, iterations, trimmed) = compressed(adjust(&hist, &display, &opts).expect("ok"));
+        assert_eq!(
+            iterations,
+            if base.stop_rule == StopRule::OriginalTotal { 5 } else { 6 },
+            "the loop's passes"
+        );
+        let r = 2.0 / 100f64.ln();
+        let c = 2.0 * r / (1.0 - r);
+        let counts = curve.counts();
+        assert!(close(counts[1], c, 1e-8), "bin 1 at the fixed point: {} vs {c}", counts[1]);
+        assert_eq!([counts[0], counts[2], counts[3]], [1.0, 1.0, 0.0], "other bins untouched");
+        assert!(close(slope_in_bin_1(&curve), 1.0, 1e-8), "slope {}", slope_in_bin_1(&curve));
+        assert!(slope_in_bin_1(&curve) <= 1.0 + 1e-15, "never above the linear operator");
+        assert!(close(trimmed, 1.0 - (2.0 + c) / 10.0, 1e-8), "trimmed {trimmed}");
+        let conv = curve.convergence();
+        assert_eq!(conv.last_trimmings, 0.0, "nothing left to trim");
+        assert!((1..=3).contains(&conv.final_sweeps), "sweeps {}", conv.final_sweeps);
+    }
+}
+
+#[test]
+fn the_final_step_is_off_unless_asked_for() {
+    for opts in [
+        AdjustOptions::default(),
+        AdjustOptions::paper(Ceiling::Linear),
+        AdjustOptions::pcond(Ceiling::Linear),
+    ] {
+        assert_eq!(opts.final_step, FinalStep::None, "{opts:?}");
+    }
+    assert_eq!(FinalStep::default(), FinalStep::None, "default");
+    // Naive equalisation has no ceiling to enforce.
+    let hist = four_bins();
+    let display = DisplayRange::default();
+    let naive =
+        AdjustOptions { final_step: FinalStep::Enforce, ..AdjustOptions::paper(Ceiling::None) };
+    let (curve, iterations, _) = compressed(adjust(&hist, &display, &naive).expect("ok"));
+    assert_eq!((iterations, curve.cumulative()), (0, &[0.0, 0.1, 0.9, 1.0, 1.0][..]), "eq 4");
+}
+
+#[test]
+fn a_histogram_no_curve_can_span_needs_no_compression_under_the_final_step() {
+    // One bin 2 ln units wide, narrower than the display's 4.6: at slope 1 it rises by 2 only.
+    let display = DisplayRange::default();
+    let mut narrow = LogHistogram::new(0.0, 2.0, 1).expect("one bin");
+    narrow.add(1f64.exp(), 3.0);
+    let ratio = vismatch_tvi::ceiling_ratio;
+    for ceiling in [Ceiling::Linear, Ceiling::Human(&ratio)] {
+        let opts =
+            AdjustOptions { final_step: FinalStep::Enforce, ..AdjustOptions::paper(ceiling) };
+        let got = adjust(&narrow, &display, &opts).expect("ok");
+        assert!(matches!(got, Adjustment::NoCompressionNeeded { .. }), "{ceiling:?}: {got:?}");
+    }
+    let nan = |_: f64, _: f64| f64::NAN;
+    let opts = AdjustOptions {
+        final_step: FinalStep::Enforce,
+        ..AdjustOptions::paper(Ceiling::Human(&nan))
+    };
+    let err = adjust(&four_bins(), &display, &opts).expect_err("NaN bound");
+    assert!(matches!(err, HistogramError::InvalidCeilingRatio { .. }), "{err}");
+}
+
+#[test]
+fn enforcing_the_human_ceiling_keeps_every_bin_under_it() {
+    // The pcond conformance scene's histogram is in pcond_x.rs; here a peak over a wide spread,
+    // where the paper's last pass leaves bins above eq 7c's bound.
+    let mut samples: Vec<f64> = (0..400).map(|k| 0.01 * 1.001f64.powi(k)).collect();
+    samples.extend((0..100).map(|k| 2e-4 * 1.15f64.powi(k)));
+    let hist = LogHistogram::from_samples(&samples, &HistogramSpec::paper()).expect("samples");
+    let display = DisplayRange::default();
+    let ratio = vismatch_tvi::ceiling_ratio;
+    // Largest slope/bound over 9 points in each bin.
+    let worst = |c: &ToneCurve| {
+        let w = c.bin_width();
+        (0..c.bins())
+            .flat_map(|i| (0..9).map(move |f| c.bin_center(i) + (f64::from(f) / 8.0 - 0.5) * w))
+            .map(|bw| {
+                let lw = bw.exp();
+                c.slope(lw) / vismatch_tvi::ceiling_ratio(c.display_luminance(lw), lw)
+            })
+            .fold(0.0, f64::max)
+    };
+    let (paper, _, _) = compressed(
+        adjust(&hist, &display, &AdjustOptions::paper(Ceiling::Human(&ratio))).expect("ok"),
+    );
+    let opts = AdjustOptions {
+        final_step: FinalStep::Enforce,
+        ..AdjustOptions::paper(Ceiling::Human(&ratio))
+    };
+    let (strict, _, _) = compressed(adjust(&hist, &display, &opts).expect("ok"));
+    assert!(worst(&paper) > 1.01, "the paper's curve runs above: {}", worst(&paper));
+    let w = worst(&strict);
+    assert!(w <= 1.0 / (1.0 + vismatch_histogram::CEILING_MARGIN) * (1.0 + 1e-12), "{w}");
+    assert!(w > 0.99, "and close under it, where a bin is capped: {w}");
 }

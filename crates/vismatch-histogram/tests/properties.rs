@@ -1,6 +1,7 @@
 //! Property tests: after adjustment the mapping is monotonic, stays within [Ldmin, Ldmax], and
 //! its slope respects the ceiling (DESIGN §4 "Ceilings hold") within the tolerance the stopping
-//! rule leaves.
+//! rule leaves: the paper's and pcond's loops as they are. With `FinalStep::Enforce` the
+//! ceilings hold with no such tolerance; `ceilings_hold.rs` tests that.
 //!
 //! Tolerance derivation (linear ceiling, curve from the trimmed histogram). The last pass cut
 //! each bin to c = T·Δb/ΔBd with T = `pass_total`; the curve's total is T' = T − t, t =
