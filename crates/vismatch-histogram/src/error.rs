@@ -108,6 +108,15 @@ pub enum HistogramError {
         /// The rejected value.
         value: f64,
     },
+    /// The world luminance range given to [`crate::JndPreserving`] is not finite, positive and
+    /// increasing.
+    #[error("invalid world range [{lw_min}, {lw_max}] cd/m² (expected finite, 0 < min <= max)")]
+    InvalidWorldRange {
+        /// Lower end, cd/m².
+        lw_min: f64,
+        /// Upper end, cd/m².
+        lw_max: f64,
+    },
     /// A linear scale factor or multiplier is not a positive finite number.
     #[error("invalid {what} {value} (expected finite > 0)")]
     InvalidScale {

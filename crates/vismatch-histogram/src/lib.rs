@@ -17,7 +17,9 @@
 //! 4. Map each pixel with [`ToneCurve::display_luminance`] and encode with [`display_relative`].
 //!
 //! The paper's loop stops at a tolerance, so its curve can run a few per cent above its ceiling.
-//! For a curve that never does, set [`AdjustOptions::final_step`] to [`FinalStep::Enforce`].
+//! For a curve that never does, set [`AdjustOptions::final_step`] to [`FinalStep::Enforce`];
+//! and where the human ceiling falls back to a linear operator, [`JndPreserving`] is the mapping
+//! that keeps the JND count at every level instead of only at the log-average (Ward's factor).
 //!
 //! ```
 //! use vismatch_histogram::{
@@ -56,7 +58,7 @@
 //! pass), [`HistogramBuilder::add_point_samples`] (its random point samples), and
 //! [`LogHistogram::fits_display`] (its linear test on the histogram bounds).
 //! [`AdjustOptions::pcond`] and [`HistogramSpec::pcond`] select them together. Neither the paper
-//! nor `pcond` has [`FinalStep::Enforce`]: it is off unless asked for.
+//! nor `pcond` has [`FinalStep::Enforce`] or [`JndPreserving`]: both are off unless asked for.
 //!
 //! `pcond -x` with the linear operator writes `scalef·EXPOSURE·Lw` (`putmapping`, pcond3.c),
 //! where `scalef` is a pixel multiplier that already contains 179/(EXPOSURE·Ldmax); its values are
@@ -66,8 +68,8 @@
 //! # Non-finite input
 //!
 //! Nothing here panics on bad numbers or returns NaN: bad configuration is an error naming the
-//! value, bad samples are skipped and tallied ([`Rejected`]), and the curve maps NaN, zero and
-//! negative luminances to Ldmin.
+//! value, bad samples are skipped and tallied ([`Rejected`]), and the mappings ([`ToneCurve`],
+//! [`LinearOperator`], [`JndPreserving`]) map NaN, zero and negative luminances to Ldmin.
 
 mod adjust;
 mod ceiling;
@@ -76,6 +78,7 @@ mod display;
 mod enforce;
 mod error;
 mod histogram;
+mod jnd;
 mod linear;
 mod spec;
 
@@ -91,6 +94,7 @@ pub use display::{
 pub use enforce::{CEILING_MARGIN, MAX_SWEEPS, PIECE_DEPTH};
 pub use error::HistogramError;
 pub use histogram::{HistogramBuilder, LogHistogram, Rejected};
+pub use jnd::{JndPreserving, JND_TOLERANCE};
 pub use linear::LinearOperator;
 pub use spec::{
     BinRule, HistogramSpec, MAX_BINS, PAPER_FLOOR, PCOND_FLOOR, PCOND_TOP, PCOND_TOP_WIDENING,

@@ -1,7 +1,7 @@
 //! The ceilings hold strictly (issue 20, DESIGN §4 "Ceilings hold"): with
-//! `FinalStep::Enforce` the adjusted curve never has a slope above its bound, dLd/dLw ≤ Ld/Lw
-//! (linear) or ≤ ΔLt(Ld)/ΔLt(Lw) (human, Table 1), at any probed world luminance, with no
-//! tolerance from convergence: only float rounding.
+//! `FinalStep::Enforce` the adjusted curve, and the `JndPreserving` fallback, never have a
+//! slope above their bound, dLd/dLw ≤ Ld/Lw (linear) or ≤ ΔLt(Ld)/ΔLt(Lw) (human, Table 1), at
+//! any probed world luminance, with no tolerance from convergence: only float rounding.
 //!
 //! The slope is probed two ways at each point x = ln Lw: the curve's own `slope`, against the
 //! bound at that point; and the difference quotient D = Δ ln Ld / Δ ln Lw over [x − δ, x + δ],
@@ -18,7 +18,7 @@ use proptest::collection::vec;
 use proptest::prelude::*;
 use vismatch_histogram::{
     adjust, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalStep, HistogramBuilder,
-    HistogramSpec, LogHistogram,
+    HistogramSpec, JndPreserving, LinearOperator, LogHistogram,
 };
 
 const STEP: f64 = 1e-6;
@@ -214,5 +214,61 @@ proptest! {
             xs.push(curve.bw_max());
             check_mapping(&|lw| curve.display_luminance(lw), &|lw| curve.slope(lw), &mut xs, &d, human)?;
         }
+    }
+
+    /// The JND-preserving fallback over world ranges that fit the display (and some that do
+    /// not, as after "no compression needed"), anchored anywhere in the range.
+    #[test]
+    fn jnd_preserving_curves_never_exceed_the_jnd_ceiling(
+        lo in -6.0f64..7.0,
+        share in 0.0f64..1.4,
+        at in 0.0f64..1.0,
+        d in display(),
+        probes in vec(-0.2f64..1.2, 24),
+    ) {
+        let decades = share * d.range().log10();
+        let (lw_lo, lw_hi) = (10f64.powf(lo), 10f64.powf(lo + decades));
+        let avg = 10f64.powf(lo + at * decades);
+        let ratio = vismatch_tvi::ceiling_ratio;
+        let curve = JndPreserving::new(avg, [lw_lo, lw_hi], &d, &ratio)
+            .map_err(|e| TestCaseError::fail(format!("{e}")))?;
+        let mut xs: Vec<f64> = probes
+            .iter()
+            .map(|p| (lo + p * decades.max(0.5)) * std::f64::consts::LN_10)
+            .chain([lw_lo.ln(), lw_hi.ln(), avg.ln()])
+            .collect();
+        check_mapping(
+            &|lw| curve.display_luminance(lw),
+            &|lw| curve.slope(lw),
+            &mut xs,
+            &d,
+            true,
+        )?;
+        let [_, ld_a] = curve.anchor();
+        if ld_a > d.ld_min() && ld_a < d.ld_max() {
+            let got = curve.display_luminance(avg);
+            prop_assert!((got / ld_a - 1.0).abs() < 1e-12, "anchor {got} vs Ward's {ld_a}");
+        }
+    }
+
+    /// The linear ceiling's fallback, the plain linear operator, meets its own bound
+    /// dLd/dLw ≤ Ld/Lw everywhere: it is equal to it where Ld = scale·Lw and 0 on the clamps.
+    #[test]
+    fn the_linear_operator_meets_the_linear_bound(
+        log_avg in -6.0f64..8.0,
+        d in display(),
+        probes in vec(-9.0f64..11.0, 32),
+    ) {
+        let op = LinearOperator::from_log_average(10f64.powf(log_avg), &d, &Ceiling::Linear)
+            .map_err(|e| TestCaseError::fail(format!("{e}")))?;
+        let scale = op.scale();
+        // The clamps themselves: Lw at which scale·Lw reaches Ldmin and Ldmax.
+        let mut xs: Vec<f64> = probes.iter().map(|p| p * std::f64::consts::LN_10).collect();
+        xs.extend([(d.ld_min() / scale).ln(), (d.ld_max() / scale).ln()]);
+        let slope = |lw: f64| {
+            let ld = scale * lw;
+            if ld > d.ld_min() && ld < d.ld_max() { scale } else { 0.0 }
+        };
+        check_mapping(&|lw| op.display_luminance(lw), &slope, &mut xs, &d, false)?;
     }
 }
