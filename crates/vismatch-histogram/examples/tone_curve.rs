@@ -58,10 +58,10 @@ fn histogram_failure(e: HistogramError) -> Failure {
     Failure::Input(format!("histogram: {e}"))
 }
 
-/// The human ceiling (eq 7c) with Table 1's thresholds ΔLt, cd/m² (vismatch-tvi, which the
+/// The human ceiling (eq 7c) with Table 1's bound ΔLt(Ld)/ΔLt(Lw) (vismatch-tvi, which the
 /// histogram crate already tests its ceiling with). The one place the ceiling is built.
 fn human_ceiling() -> Ceiling<'static> {
-    Ceiling::Human(&vismatch_tvi::threshold)
+    Ceiling::Human(&vismatch_tvi::ceiling_ratio)
 }
 
 fn run(args: &[String]) -> Result<Summary, Failure> {

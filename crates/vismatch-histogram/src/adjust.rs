@@ -1,10 +1,10 @@
 //! Histogram adjustment: naive equalisation and the linear and human ceilings (paper eq 2-7,
 //! DESIGN §1.8).
 
-use std::fmt;
-
+use crate::ceiling::checked_ratio;
 use crate::curve::{cumulative, Convergence, ToneCurve};
-use crate::{DisplayRange, HistogramError, LogHistogram};
+use crate::enforce::{enforce, Geometry};
+use crate::{human_ceiling, linear_ceiling, Ceiling, DisplayRange, HistogramError, LogHistogram};
 
 /// The paper's and `pcond`'s convergence tolerance (`CVRATIO`, pcond3.c): trimming stops when a
 /// pass trims at most this fraction, and no compression is needed once the histogram has shrunk
@@ -15,31 +15,6 @@ pub const DEFAULT_TOLERANCE: f64 = 0.025;
 /// under [`StopRule::OriginalTotal`] and 148 under [`StopRule::CurrentTotal`] (every pass but the
 /// last trims more than 2.5 %, and the loop ends once the total is below 2.5 % of the original).
 pub const DEFAULT_MAX_ITERATIONS: usize = 1000;
-
-/// The bound on the mapping's slope that the histogram is trimmed to.
-#[derive(Clone, Copy, Default)]
-pub enum Ceiling<'a> {
-    /// Naive histogram equalisation (eq 3-4): no ceiling, no trimming.
-    None,
-    /// Never exaggerate contrast beyond the linear operator: f(b) ≤ T·Δb/(ln Ldmax − ln Ldmin)
-    /// (eq 5c); `pcond` without `-s`.
-    #[default]
-    Linear,
-    /// Never make visible what the viewer could not see: dLd/dLw ≤ ΔLt(Ld)/ΔLt(Lw), i.e.
-    /// f(b) ≤ ΔLt(Ld)/ΔLt(Lw) · T·Δb·Lw/((ln Ldmax − ln Ldmin)·Ld) (eq 7c), `pcond -s`. Carries
-    /// the threshold function ΔLt(L) in cd/m² (pass `&vismatch_tvi::threshold`).
-    Human(&'a (dyn Fn(f64) -> f64 + Sync)),
-}
-
-impl fmt::Debug for Ceiling<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::None => "None",
-            Self::Linear => "Linear",
-            Self::Human(_) => "Human(..)",
-        })
-    }
-}
 
 /// When the trimming loop stops (DESIGN §1.8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -63,6 +38,31 @@ pub enum FinalCumulative {
     BeforeLastPass,
 }
 
+/// What follows the trimming loop once its stopping rule holds (issue 20).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FinalStep {
+    /// The paper's and `pcond`'s: the curve of the last pass. Its ceilings were computed before
+    /// that pass trimmed, so the curve can be steeper than its ceiling by about what the pass
+    /// trimmed (see [`Convergence`]).
+    #[default]
+    None,
+    /// Rebuild the curve so that its slope is under the ceiling at every world luminance, not
+    /// only at the bin centres of the last pass: dLd/dLw ≤ Ld/Lw for the linear ceiling, and
+    /// dLd/dLw ≤ ΔLt(Ld)/ΔLt(Lw) for the human one with a threshold model whose Weber fraction
+    /// ΔLt(L)/L does not grow with L (Table 1 and `pcond`'s; see [`crate::CEILING_MARGIN`]), up
+    /// to float rounding.
+    ///
+    /// The curve is the fixed point the trimming converges to, built rather than approached: for
+    /// a level μ every bin's slope is min(f(b)/μ, its cap), the cap bounding eq 5c or eq 7c over
+    /// the whole bin from where the curve enters it, and μ is searched for the curve that just
+    /// spans [Ldmin, Ldmax] (at most [`crate::MAX_SWEEPS`] sweeps over the bins; the curve kept
+    /// is under the ceiling whenever the search stops). For the linear ceiling that is eq 5c's
+    /// exact fixed point. When no curve under the ceiling spans the display the result is
+    /// [`Adjustment::NoCompressionNeeded`]. It starts from the histogram the loop's curve would
+    /// use ([`FinalCumulative`]); [`Ceiling::None`] ignores it.
+    Enforce,
+}
+
 /// Options for [`adjust`]. `Default` is the paper with the linear ceiling.
 #[derive(Debug, Clone, Copy)]
 pub struct AdjustOptions<'a> {
@@ -76,6 +76,8 @@ pub struct AdjustOptions<'a> {
     pub max_iterations: usize,
     /// Which histogram the returned curve is built from.
     pub final_cumulative: FinalCumulative,
+    /// What follows the loop: nothing for the paper and `pcond`.
+    pub final_step: FinalStep,
 }
 
 impl Default for AdjustOptions<'_> {
@@ -94,6 +96,7 @@ impl<'a> AdjustOptions<'a> {
             stop_rule: StopRule::OriginalTotal,
             max_iterations: DEFAULT_MAX_ITERATIONS,
             final_cumulative: FinalCumulative::Trimmed,
+            final_step: FinalStep::None,
         }
     }
 
@@ -140,8 +143,8 @@ pub enum Adjustment {
 }
 
 /// Adjusts `hist` for `display`: naive equalisation ([`Ceiling::None`]), or repeated trimming to
-/// the linear (eq 5c) or human (eq 7c) ceiling with Ld from the current P, until the stopping
-/// rule holds (DESIGN §1.8, paper §4.4-4.5).
+/// the linear ([`linear_ceiling`], eq 5c) or human ([`human_ceiling`], eq 7c) ceiling with Ld
+/// from the current P, until the stopping rule holds (DESIGN §1.8, paper §4.4-4.5).
 ///
 /// Each pass computes T and P from the current histogram; if T ≤ `tolerance` × the original total
 /// the result is [`Adjustment::NoCompressionNeeded`]; otherwise every bin above its ceiling, taken
@@ -192,15 +195,19 @@ pub fn adjust(
         let cum = cumulative(&counts, total);
         ToneCurve::new(hist.bw_min(), hist.bw_max(), cum, counts, *display, convergence)
     };
-    let threshold = match opts.ceiling {
+    let ratio = match opts.ceiling {
         Ceiling::None => {
-            let convergence =
-                Convergence { original_total: original, pass_total: original, last_trimmings: 0.0 };
+            let convergence = Convergence {
+                original_total: original,
+                pass_total: original,
+                last_trimmings: 0.0,
+                final_sweeps: 0,
+            };
             let curve = make_curve(counts, original, convergence);
             return Ok(Adjustment::Compressed { curve, iterations: 0, trimmed_fraction: 0.0 });
         }
         Ceiling::Linear => None,
-        Ceiling::Human(f) => Some(f),
+        Ceiling::Human(ratio) => Some(ratio),
     };
     let floor = opts.tolerance * original;
     let mut iterations = 0;
@@ -216,18 +223,20 @@ pub fn adjust(
         iterations += 1;
         let cum = cumulative(&counts, total);
         let before = counts.clone();
-        // T·Δb/(ln Ldmax − ln Ldmin): the linear ceiling (eq 5c), and the human ceiling's factor.
-        let linear = total * db / span;
+        let linear = linear_ceiling(total, db, display);
         let mut trimmings = 0.0;
         for (i, count) in counts.iter_mut().enumerate() {
-            let ceiling = match threshold {
+            let ceiling = match ratio {
                 None => linear,
-                Some(dlt) => {
+                Some(ratio) => {
                     let bw = hist.bin_center(i);
                     let lw = bw.exp();
                     // Ld at the bin centre from the current P (eq 4), P halfway between edges.
+                    // Ld lies within [Ldmin, Ldmax] and Lw is a bin centre, both finite, so the
+                    // model's rule for two infinite thresholds (∞/∞) never applies here: the
+                    // bound is the plain quotient ΔLt(Ld)/ΔLt(Lw), as in pcond's `mkbrmap`.
                     let ld = (bd_min + 0.5 * (cum[i] + cum[i + 1]) * span).exp();
-                    linear * thresholds_ratio(dlt, ld, lw)? * lw / ld
+                    human_ceiling(linear, checked_ratio(ratio, ld, lw)?, lw, ld)
                 }
             };
             if *count > ceiling {
@@ -246,39 +255,35 @@ pub fn adjust(
                 original_total: original,
                 pass_total: total,
                 last_trimmings: trimmings,
+                final_sweeps: 0,
             };
-            let curve = match opts.final_cumulative {
-                FinalCumulative::BeforeLastPass => make_curve(before, total, convergence),
+            let (counts, counts_total) = match opts.final_cumulative {
+                FinalCumulative::BeforeLastPass => (before, total),
                 FinalCumulative::Trimmed if trimmed <= floor => {
                     return Ok(Adjustment::NoCompressionNeeded { iterations });
                 }
-                FinalCumulative::Trimmed => make_curve(counts, trimmed, convergence),
+                FinalCumulative::Trimmed => (counts, trimmed),
             };
+            if opts.final_step == FinalStep::None {
+                let curve = make_curve(counts, counts_total, convergence);
+                return Ok(Adjustment::Compressed { curve, iterations, trimmed_fraction });
+            }
+            let geometry =
+                Geometry { bw_min: hist.bw_min(), bin_width: db, display: *display, ratio };
+            let Some(enforced) = enforce(&counts, &geometry)? else {
+                return Ok(Adjustment::NoCompressionNeeded { iterations });
+            };
+            let total: f64 = enforced.counts.iter().sum();
+            let trimmed_fraction =
+                if enforced.level > 0.0 { (1.0 - total / original).clamp(0.0, 1.0) } else { 1.0 };
+            let convergence = Convergence {
+                pass_total: total,
+                last_trimmings: 0.0,
+                final_sweeps: enforced.sweeps,
+                ..convergence
+            };
+            let curve = make_curve(enforced.counts, total, convergence);
             return Ok(Adjustment::Compressed { curve, iterations, trimmed_fraction });
         }
-    }
-}
-
-/// ΔLt(Ld)/ΔLt(Lw) from a caller's threshold function, checked (eq 7).
-fn thresholds_ratio(
-    dlt: &(dyn Fn(f64) -> f64 + Sync),
-    ld: f64,
-    lw: f64,
-) -> Result<f64, HistogramError> {
-    let checked = |l: f64| {
-        let t = dlt(l);
-        if t > 0.0 {
-            Ok(t)
-        } else {
-            Err(HistogramError::InvalidThreshold { luminance: l, value: t })
-        }
-    };
-    let (td, tw) = (checked(ld)?, checked(lw)?);
-    let r = td / tw;
-    if r.is_nan() {
-        // ∞/∞: both thresholds unbounded; treat as the Weber limit, ratio of luminances.
-        Ok(ld / lw)
-    } else {
-        Ok(r)
     }
 }

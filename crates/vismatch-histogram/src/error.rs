@@ -89,12 +89,16 @@ pub enum HistogramError {
         /// Fraction of the original total trimmed so far.
         trimmed_fraction: f64,
     },
-    /// The threshold function given to [`crate::Ceiling::Human`] returned a value that is not a
-    /// positive number.
-    #[error("threshold function returned {value} at {luminance} cd/m² (expected > 0, not NaN)")]
-    InvalidThreshold {
-        /// Luminance it was evaluated at.
-        luminance: f64,
+    /// The slope bound ΔLt(Ld)/ΔLt(Lw) given to [`crate::Ceiling::Human`] returned a value that
+    /// is not a positive number.
+    #[error(
+        "ceiling ratio ΔLt(Ld)/ΔLt(Lw) is {value} at Ld {ld} cd/m², Lw {lw} cd/m² (expected > 0, not NaN)"
+    )]
+    InvalidCeilingRatio {
+        /// Display luminance it was evaluated at, cd/m².
+        ld: f64,
+        /// World luminance it was evaluated at, cd/m².
+        lw: f64,
         /// What it returned.
         value: f64,
     },
@@ -103,6 +107,15 @@ pub enum HistogramError {
     InvalidLogAverage {
         /// The rejected value.
         value: f64,
+    },
+    /// The world luminance range given to [`crate::JndPreserving`] is not finite, positive and
+    /// increasing.
+    #[error("invalid world range [{lw_min}, {lw_max}] cd/m² (expected finite, 0 < min <= max)")]
+    InvalidWorldRange {
+        /// Lower end, cd/m².
+        lw_min: f64,
+        /// Upper end, cd/m².
+        lw_max: f64,
     },
     /// A linear scale factor or multiplier is not a positive finite number.
     #[error("invalid {what} {value} (expected finite > 0)")]

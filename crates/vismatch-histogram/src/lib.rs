@@ -9,10 +9,17 @@
 //! 2. Describe the display with [`DisplayRange`]. If [`fits_display`] holds, the scene's range
 //!    fits and the [`LinearOperator`] is the answer.
 //! 3. Otherwise [`adjust`] the histogram with a [`Ceiling`]: none (naive equalisation, eq 3-4),
-//!    linear (eq 5c) or human (eq 7c, give it a threshold function such as
-//!    `vismatch_tvi::threshold`). It returns a [`ToneCurve`], or says no compression is needed —
-//!    use the linear operator then too.
+//!    linear or human. Each pass cuts every bin to [`linear_ceiling`] (eq 5c) or to
+//!    [`human_ceiling`] (eq 7c), whose eq 7 bound ΔLt(Ld)/ΔLt(Lw) comes from the threshold
+//!    model: give [`Ceiling::Human`] a function of (Ld, Lw) such as
+//!    `vismatch_tvi::ceiling_ratio`. It returns a [`ToneCurve`], or says no compression is
+//!    needed — use the linear operator then too.
 //! 4. Map each pixel with [`ToneCurve::display_luminance`] and encode with [`display_relative`].
+//!
+//! The paper's loop stops at a tolerance, so its curve can run a few per cent above its ceiling.
+//! For a curve that never does, set [`AdjustOptions::final_step`] to [`FinalStep::Enforce`];
+//! and where the human ceiling falls back to a linear operator, [`JndPreserving`] is the mapping
+//! that keeps the JND count at every level instead of only at the log-average (Ward's factor).
 //!
 //! ```
 //! use vismatch_histogram::{
@@ -50,7 +57,8 @@
 //! stopping rule), [`FinalCumulative::BeforeLastPass`] (pcond's mapping lags the last trimming
 //! pass), [`HistogramBuilder::add_point_samples`] (its random point samples), and
 //! [`LogHistogram::fits_display`] (its linear test on the histogram bounds).
-//! [`AdjustOptions::pcond`] and [`HistogramSpec::pcond`] select them together.
+//! [`AdjustOptions::pcond`] and [`HistogramSpec::pcond`] select them together. Neither the paper
+//! nor `pcond` has [`FinalStep::Enforce`] or [`JndPreserving`]: both are off unless asked for.
 //!
 //! `pcond -x` with the linear operator writes `scalef·EXPOSURE·Lw` (`putmapping`, pcond3.c),
 //! where `scalef` is a pixel multiplier that already contains 179/(EXPOSURE·Ldmax); its values are
@@ -60,27 +68,33 @@
 //! # Non-finite input
 //!
 //! Nothing here panics on bad numbers or returns NaN: bad configuration is an error naming the
-//! value, bad samples are skipped and tallied ([`Rejected`]), and the curve maps NaN, zero and
-//! negative luminances to Ldmin.
+//! value, bad samples are skipped and tallied ([`Rejected`]), and the mappings ([`ToneCurve`],
+//! [`LinearOperator`], [`JndPreserving`]) map NaN, zero and negative luminances to Ldmin.
 
 mod adjust;
+mod ceiling;
 mod curve;
 mod display;
+mod enforce;
 mod error;
 mod histogram;
+mod jnd;
 mod linear;
 mod spec;
 
 pub use adjust::{
-    adjust, AdjustOptions, Adjustment, Ceiling, FinalCumulative, StopRule, DEFAULT_MAX_ITERATIONS,
-    DEFAULT_TOLERANCE,
+    adjust, AdjustOptions, Adjustment, FinalCumulative, FinalStep, StopRule,
+    DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE,
 };
+pub use ceiling::{human_ceiling, linear_ceiling, Ceiling};
 pub use curve::{Convergence, ToneCurve};
 pub use display::{
     display_relative, fits_display, DisplayRange, MAX_DISPLAY_RANGE, MIN_DISPLAY_MAX,
 };
+pub use enforce::{CEILING_MARGIN, MAX_SWEEPS, PIECE_DEPTH};
 pub use error::HistogramError;
 pub use histogram::{HistogramBuilder, LogHistogram, Rejected};
+pub use jnd::{JndPreserving, JND_TOLERANCE};
 pub use linear::LinearOperator;
 pub use spec::{
     BinRule, HistogramSpec, MAX_BINS, PAPER_FLOOR, PCOND_FLOOR, PCOND_TOP, PCOND_TOP_WIDENING,

@@ -1,6 +1,7 @@
 //! Property tests: after adjustment the mapping is monotonic, stays within [Ldmin, Ldmax], and
 //! its slope respects the ceiling (DESIGN §4 "Ceilings hold") within the tolerance the stopping
-//! rule leaves.
+//! rule leaves: the paper's and pcond's loops as they are. With `FinalStep::Enforce` the
+//! ceilings hold with no such tolerance; `ceilings_hold.rs` tests that.
 //!
 //! Tolerance derivation (linear ceiling, curve from the trimmed histogram). The last pass cut
 //! each bin to c = T·Δb/ΔBd with T = `pass_total`; the curve's total is T' = T − t, t =
@@ -194,9 +195,9 @@ proptest! {
     /// The same ceilings on the histograms the pipeline builds (both bin layouts, point samples).
     #[test]
     fn ceilings_hold_on_built_histograms(h in built_histogram(), d in display()) {
-        let dlt = vismatch_tvi::threshold;
+        let ratio = vismatch_tvi::ceiling_ratio;
         for human in [false, true] {
-            let ceiling = if human { Ceiling::Human(&dlt) } else { Ceiling::Linear };
+            let ceiling = if human { Ceiling::Human(&ratio) } else { Ceiling::Linear };
             run(&h, &d, &AdjustOptions::paper(ceiling), human)?;
             run(&h, &d, &AdjustOptions::pcond(ceiling), human)?;
         }
@@ -210,10 +211,10 @@ proptest! {
 
     #[test]
     fn human_ceiling_holds(h in histogram(), d in display()) {
-        let dlt = vismatch_tvi::threshold;
-        run(&h, &d, &AdjustOptions::paper(Ceiling::Human(&dlt)), true)?;
-        run(&h, &d, &AdjustOptions::pcond(Ceiling::Human(&dlt)), true)?;
-        let fresh = AdjustOptions { final_cumulative: FinalCumulative::Trimmed, ..AdjustOptions::pcond(Ceiling::Human(&dlt)) };
+        let ratio = vismatch_tvi::ceiling_ratio;
+        run(&h, &d, &AdjustOptions::paper(Ceiling::Human(&ratio)), true)?;
+        run(&h, &d, &AdjustOptions::pcond(Ceiling::Human(&ratio)), true)?;
+        let fresh = AdjustOptions { final_cumulative: FinalCumulative::Trimmed, ..AdjustOptions::pcond(Ceiling::Human(&ratio)) };
         run(&h, &d, &fresh, true)?;
     }
 

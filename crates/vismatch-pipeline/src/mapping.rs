@@ -121,9 +121,9 @@ pub fn choose(
 ) -> Result<MappingChoice, PipelineError> {
     let display = *display;
     let log_average = histogram.log_average().unwrap_or(1.0);
-    let threshold = |l: f64| rules.threshold.threshold(l);
+    let ratio = |ld: f64, lw: f64| rules.threshold.ceiling_ratio(ld, lw);
     let ceiling = match config.contrast {
-        Contrast::Human => Ceiling::Human(&threshold),
+        Contrast::Human => Ceiling::Human(&ratio),
         Contrast::Linear => Ceiling::Linear,
         Contrast::None => Ceiling::None,
     };
