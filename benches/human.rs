@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ndarray::Array3;
 use std::hint::black_box;
 use vismatch::acuity::{blur_to_acuity, blur_to_acuity_using, AcuityFilter, LevelRule, Pyramid};
-use vismatch::color::{apply_mesopic, rgb_to_xyz, Chromaticities, Mesopic};
+use vismatch::color::{apply_mesopic, rgb_to_xyz, Mesopic, Primaries};
 use vismatch::glare::{veil, VeilParams, VeilWeight};
 use vismatch::pipeline::{fovea::sample_geometry, View, ViewOptions};
 
@@ -99,7 +99,7 @@ fn human(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("color");
     g.sample_size(10);
-    let to_xyz = rgb_to_xyz(&Chromaticities::RADIANCE).expect("matrix");
+    let to_xyz = rgb_to_xyz(&Primaries::RADIANCE).expect("matrix");
     let coef = [0.265 * 179.0, 0.670 * 179.0, 0.065 * 179.0];
     let las = vec![0.1; fw * fh];
     for (name, m) in [("paper", Mesopic::paper()), ("pcond", Mesopic::pcond())] {

@@ -41,7 +41,7 @@ pub enum ColorError {
     #[error("invalid RGB to XYZ matrix {matrix:?} (expected finite entries)")]
     InvalidMatrix {
         /// The rejected matrix, row-major.
-        matrix: [[f64; 3]; 3],
+        matrix: vismatch_core::Mat3,
     },
     /// The picture's white (R = G = B = 1) has no positive scotopic luminance under the chosen
     /// model, so greys cannot be normalised to it.

@@ -7,7 +7,7 @@
 //!
 //! # Where do I start
 //!
-//! 1. Get the picture's RGB→XYZ matrix with [`rgb_to_xyz`] from its [`Chromaticities`]
+//! 1. Get the picture's RGB→XYZ matrix with [`rgb_to_xyz`] from its [`Primaries`]
 //!    (RADIANCE's by default), and its luminance coefficients in cd/m² per raw unit (the Y row
 //!    times 179 / EXPOSURE for a RADIANCE picture).
 //! 2. Pick the rule: [`Mesopic::paper`] (the default) or [`Mesopic::pcond`].
@@ -19,9 +19,9 @@
 //!
 //! ```
 //! use ndarray::Array3;
-//! use vismatch_color::{apply_mesopic, rgb_to_xyz, Chromaticities, Mesopic};
+//! use vismatch_color::{apply_mesopic, rgb_to_xyz, Mesopic, Primaries};
 //!
-//! let m = rgb_to_xyz(&Chromaticities::RADIANCE)?;
+//! let m = rgb_to_xyz(&Primaries::RADIANCE)?;
 //! let lum_coef = m[1].map(|y| 179.0 * y); // cd/m² per unit at EXPOSURE = 1
 //! // A saturated red in two places: the left pixel in starlight, the right one in daylight.
 //! let mut px = Array3::<f32>::zeros((1, 2, 3));
@@ -84,10 +84,13 @@ mod mesopic;
 mod scotopic;
 
 pub use error::ColorError;
-pub use matrix::{invert, mul_vec, rgb_to_xyz, xyz_to_rgb, Chromaticities, Mat3};
+pub use matrix::{invert, rgb_to_xyz, xyz_to_rgb};
+// The workspace's one chromaticity and matrix types (`vismatch-core`), re-exported because this
+// crate's functions take and return them.
 pub use mesopic::{apply_mesopic, color_fraction, Mesopic, MesopicPass, MesopicRow, RampOn};
 pub use scotopic::{
     scotopic_from_rgb_pcond, scotopic_from_xyz, ScotopicModel, BOTTOM_MESOPIC,
     EQUAL_ENERGY_SCOTOPIC_RATIO, PCOND_BOTTOM_MESOPIC, PCOND_SCOTOPIC_WEIGHTS, PCOND_TOP_MESOPIC,
     SCOTOPIC_WHITE_RATIO, TOP_MESOPIC,
 };
+pub use vismatch_core::{Mat3, Primaries};

@@ -1,54 +1,21 @@
 //! RGB↔XYZ matrices from primaries' chromaticities: eq 13 needs CIE XYZ, pictures carry RGB.
+//! The chromaticities ([`Primaries`]) and the matrix type ([`Mat3`]) are the workspace's own,
+//! from `vismatch-core`, so a picture's `PRIMARIES=` as `vismatch-io` reads it goes straight in.
 
 use glam::DMat3;
 
+use vismatch_core::{Mat3, Primaries};
+
 use crate::ColorError;
 
-/// A 3×3 matrix, row-major: `out[i] = Σ_j m[i][j] · in[j]`.
-pub type Mat3 = [[f64; 3]; 3];
-
-/// The CIE 1931 xy chromaticities of an RGB space's primaries and white point (RADIANCE's
-/// `PRIMARIES=` header, OpenEXR's `chromaticities`): they decide which XYZ, and so which
-/// scotopic luminance (eq 13), a pixel's RGB stands for.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Chromaticities {
-    /// Red primary, CIE (x, y).
-    pub red: [f64; 2],
-    /// Green primary, CIE (x, y).
-    pub green: [f64; 2],
-    /// Blue primary, CIE (x, y).
-    pub blue: [f64; 2],
-    /// White point, the colour of R = G = B, CIE (x, y).
-    pub white: [f64; 2],
-}
-
-impl Chromaticities {
-    /// RADIANCE's standard primaries (`color.h` `CIE_x_r` … `CIE_y_w`) with equal-energy white,
-    /// assumed when a picture has no `PRIMARIES=` line.
-    pub const RADIANCE: Self = Self {
-        red: [0.640, 0.330],
-        green: [0.290, 0.600],
-        blue: [0.150, 0.060],
-        white: [1.0 / 3.0, 1.0 / 3.0],
-    };
-
-    /// ITU-R BT.709 / sRGB primaries with the D65 white point.
-    pub const SRGB: Self = Self {
-        red: [0.640, 0.330],
-        green: [0.300, 0.600],
-        blue: [0.150, 0.060],
-        white: [0.3127, 0.3290],
-    };
-}
-
 /// The matrix from linear RGB to CIE XYZ, scaled so that white (1, 1, 1) has Y = 1; its Y row
-/// is the luminance weights (≈ 0.265, 0.670, 0.065 for [`Chromaticities::RADIANCE`]).
+/// is the luminance weights (≈ 0.265, 0.670, 0.065 for [`Primaries::RADIANCE`]).
 ///
 /// Each primary's column is (x, y, 1 − x − y) scaled so that the three sum to the white point
 /// (x/y, 1, (1 − x − y)/y). Primaries are never divided by their own y, so imaginary primaries
 /// with y ≤ 0 (ACES AP0 blue) work. Errors when a coordinate is not finite, the white has y = 0
 /// or the primaries are collinear.
-pub fn rgb_to_xyz(c: &Chromaticities) -> Result<Mat3, ColorError> {
+pub fn rgb_to_xyz(c: &Primaries) -> Result<Mat3, ColorError> {
     for (which, [x, y]) in
         [("red", c.red), ("green", c.green), ("blue", c.blue), ("white", c.white)]
     {
@@ -79,7 +46,7 @@ pub fn rgb_to_xyz(c: &Chromaticities) -> Result<Mat3, ColorError> {
 }
 
 /// The matrix from CIE XYZ to linear RGB, the inverse of [`rgb_to_xyz`].
-pub fn xyz_to_rgb(c: &Chromaticities) -> Result<Mat3, ColorError> {
+pub fn xyz_to_rgb(c: &Primaries) -> Result<Mat3, ColorError> {
     invert(&rgb_to_xyz(c)?)
 }
 
@@ -100,12 +67,6 @@ pub fn invert(m: &Mat3) -> Result<Mat3, ColorError> {
     } else {
         Err(ColorError::DegenerateChromaticities { reason: "matrix is singular" })
     }
-}
-
-/// `m · v`.
-#[must_use]
-pub fn mul_vec(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
-    m.map(|row| row[0] * v[0] + row[1] * v[1] + row[2] * v[2])
 }
 
 fn from_rows(m: &Mat3) -> DMat3 {

@@ -4,7 +4,8 @@
 use ndarray::parallel::prelude::*;
 use ndarray::{Array3, Axis};
 
-use crate::matrix::Mat3;
+use vismatch_core::Mat3;
+
 use crate::scotopic::{
     ScotopicModel, BOTTOM_MESOPIC, PCOND_BOTTOM_MESOPIC, PCOND_TOP_MESOPIC, TOP_MESOPIC,
 };

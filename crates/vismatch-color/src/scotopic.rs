@@ -1,6 +1,6 @@
 //! Scotopic (rod) luminance: the paper's eq 13 from CIE XYZ and `pcond`'s RGB approximation.
 
-use crate::matrix::mul_vec;
+use vismatch_core::mat3::{self, Mat3};
 
 /// Bottom of the mesopic range in the paper (§5.2): at or below 0.0056 cd/m² only the rods see,
 /// so a pixel keeps no colour.
@@ -93,9 +93,9 @@ impl ScotopicModel {
     /// Scotopic luminance of a raw RGB value, relative to photopic units (Y of the matrix);
     /// never NaN or negative.
     #[must_use]
-    pub fn scotopic(self, rgb: [f64; 3], rgb_to_xyz: &[[f64; 3]; 3]) -> f64 {
+    pub fn scotopic(self, rgb: [f64; 3], rgb_to_xyz: &Mat3) -> f64 {
         match self {
-            Self::Xyz | Self::XyzPcond => scotopic_from_xyz(mul_vec(rgb_to_xyz, rgb)),
+            Self::Xyz | Self::XyzPcond => scotopic_from_xyz(mat3::apply(rgb_to_xyz, rgb)),
             Self::PcondRgb => scotopic_from_rgb_pcond(rgb),
         }
     }
@@ -104,7 +104,7 @@ impl ScotopicModel {
     /// (R = G = B) in raw units: the scotopic luminance of white (1, 1, 1) for
     /// [`ScotopicModel::Xyz`], [`SCOTOPIC_WHITE_RATIO`] for the `pcond` models.
     #[must_use]
-    pub fn white_norm(self, rgb_to_xyz: &[[f64; 3]; 3]) -> f64 {
+    pub fn white_norm(self, rgb_to_xyz: &Mat3) -> f64 {
         match self {
             Self::Xyz => self.scotopic([1.0; 3], rgb_to_xyz),
             Self::XyzPcond | Self::PcondRgb => SCOTOPIC_WHITE_RATIO,

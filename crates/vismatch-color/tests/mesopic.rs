@@ -3,12 +3,13 @@
 use ndarray::Array3;
 use proptest::prelude::*;
 use vismatch_color::{
-    apply_mesopic, color_fraction, mul_vec, rgb_to_xyz, scotopic_from_xyz, Chromaticities,
-    ColorError, Mat3, Mesopic, RampOn, ScotopicModel, BOTTOM_MESOPIC, TOP_MESOPIC,
+    apply_mesopic, color_fraction, rgb_to_xyz, scotopic_from_xyz, ColorError, Mat3, Mesopic,
+    Primaries, RampOn, ScotopicModel, BOTTOM_MESOPIC, TOP_MESOPIC,
 };
+use vismatch_core::mat3::apply;
 
 fn radiance() -> (Mat3, [f64; 3]) {
-    let m = rgb_to_xyz(&Chromaticities::RADIANCE).expect("valid");
+    let m = rgb_to_xyz(&Primaries::RADIANCE).expect("valid");
     (m, m[1].map(|y| 179.0 * y))
 }
 
@@ -131,7 +132,7 @@ fn midway_mixes_half_and_half() {
     let mut px = strip(rgb, &[mid], coef);
     let raw = [0, 1, 2].map(|c| f64::from(px[[0, 0, c]]));
     apply_mesopic(&mut px, coef, &m, None, &pixel_rule(ScotopicModel::Xyz)).expect("valid");
-    let grey = scotopic_from_xyz(mul_vec(&m, raw)) / scotopic_from_xyz(mul_vec(&m, [1.0; 3]));
+    let grey = scotopic_from_xyz(apply(&m, raw)) / scotopic_from_xyz(apply(&m, [1.0; 3]));
     for (c, r) in raw.iter().enumerate() {
         let want = 0.5 * r + 0.5 * grey;
         let got = f64::from(px[[0, 0, c]]);
@@ -163,7 +164,7 @@ fn adaptation_is_interpolated_bilinearly_between_sample_centres() {
     let mut px = strip(rgb, &[1e-3; 8], coef);
     let raw = [0, 1, 2].map(|c| f64::from(px[[0, 0, c]]));
     apply_mesopic(&mut px, coef, &m, Some((&la, 2, 1)), &Mesopic::paper()).expect("valid");
-    let grey = scotopic_from_xyz(mul_vec(&m, raw)) / scotopic_from_xyz(mul_vec(&m, [1.0; 3]));
+    let grey = scotopic_from_xyz(apply(&m, raw)) / scotopic_from_xyz(apply(&m, [1.0; 3]));
     let want_t = [0.0, 0.0, 0.125, 0.375, 0.625, 0.875, 1.0, 1.0];
     for (x, t) in want_t.iter().enumerate() {
         let want = t * raw[0] + (1.0 - t) * grey;

@@ -1,9 +1,10 @@
 //! Eq 13 and pcond's RGB approximation on known colours.
 
 use vismatch_color::{
-    mul_vec, rgb_to_xyz, scotopic_from_rgb_pcond, scotopic_from_xyz, Chromaticities,
-    EQUAL_ENERGY_SCOTOPIC_RATIO, SCOTOPIC_WHITE_RATIO,
+    rgb_to_xyz, scotopic_from_rgb_pcond, scotopic_from_xyz, Primaries, EQUAL_ENERGY_SCOTOPIC_RATIO,
+    SCOTOPIC_WHITE_RATIO,
 };
+use vismatch_core::mat3::apply;
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * b.abs().max(1e-300)
@@ -42,7 +43,7 @@ fn eq13_matches_its_chromaticity_form() {
 /// 2.2 % but differ by −29 % to +60 % on the saturated primaries.
 #[test]
 fn pcond_rgb_against_eq13_on_radiance_white_and_primaries() {
-    let m = rgb_to_xyz(&Chromaticities::RADIANCE).expect("RADIANCE primaries");
+    let m = rgb_to_xyz(&Primaries::RADIANCE).expect("RADIANCE primaries");
     let cases = [
         ([1.0, 1.0, 1.0], 2.26, 2.31, 0.978),
         ([1.0, 0.0, 0.0], 0.1401, 0.1055, 1.328),
@@ -51,7 +52,7 @@ fn pcond_rgb_against_eq13_on_radiance_white_and_primaries() {
     ];
     for (rgb, pcond, eq13, ratio) in cases {
         let p = scotopic_from_rgb_pcond(rgb);
-        let e = scotopic_from_xyz(mul_vec(&m, rgb));
+        let e = scotopic_from_xyz(apply(&m, rgb));
         assert!((p - pcond).abs() < 1e-4, "pcond {rgb:?}: {p}");
         assert!((e - eq13).abs() < 1e-4, "eq 13 {rgb:?}: {e}");
         assert!((p / e - ratio).abs() < 1e-3, "ratio {rgb:?}: {}", p / e);
@@ -92,14 +93,14 @@ fn no_light_or_bad_numbers_give_zero() {
 #[test]
 fn imaginary_primary_with_x_zero_is_safe() {
     // ACES AP0 green sits at x = 0: its RGB (0, 1, 0) has X = 0.
-    let ap0 = Chromaticities {
+    let ap0 = Primaries {
         red: [0.7347, 0.2653],
         green: [0.0, 1.0],
         blue: [0.0001, -0.0770],
         white: [0.32168, 0.33767],
     };
     let m = rgb_to_xyz(&ap0).expect("AP0 is valid");
-    let xyz = mul_vec(&m, [0.0, 1.0, 0.0]);
+    let xyz = apply(&m, [0.0, 1.0, 0.0]);
     assert!(xyz[0].abs() < 1e-12, "X of AP0 green {}", xyz[0]);
     let s = scotopic_from_xyz(xyz);
     assert!(s.is_finite() && s >= 0.0, "AP0 green scotopic {s}");

@@ -4,31 +4,13 @@
 
 use vismatch_io::{ColorEncoding, Primaries};
 
-/// A 3×3 matrix, rows applied to column vectors.
-pub type Mat3 = [[f64; 3]; 3];
-
-/// The identity.
-pub const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-
-/// `a · b`.
-pub fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut m = [[0.0; 3]; 3];
-    for (i, row) in m.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = (0..3).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    m
-}
-
-/// The colour crate's chromaticities for the io crate's primaries.
-pub fn chromaticities(p: Primaries) -> vismatch_color::Chromaticities {
-    vismatch_color::Chromaticities { red: p.red, green: p.green, blue: p.blue, white: p.white }
-}
+// The matrix type and its product are the workspace's one (`vismatch-core`); re-exported here
+// because this module's conversions return them.
+pub use vismatch_core::mat3::{mul, Mat3, IDENTITY};
 
 /// RGB → XYZ for `p`, white (1, 1, 1) at Y = 1 (`vismatch_color::rgb_to_xyz`).
 pub fn rgb_to_xyz(p: Primaries) -> Result<Mat3, ColorError> {
-    vismatch_color::rgb_to_xyz(&chromaticities(p)).map_err(|_| ColorError::Degenerate(p))
+    vismatch_color::rgb_to_xyz(&p).map_err(|_| ColorError::Degenerate(p))
 }
 
 /// The luminance weights of `p` (the Y row of [`rgb_to_xyz`]), or `None` for
@@ -62,8 +44,7 @@ pub fn conversion(
     from: Primaries,
     to: Primaries,
 ) -> Result<Mat3, ColorError> {
-    let to_rgb =
-        vismatch_color::xyz_to_rgb(&chromaticities(to)).map_err(|_| ColorError::Degenerate(to))?;
+    let to_rgb = vismatch_color::xyz_to_rgb(&to).map_err(|_| ColorError::Degenerate(to))?;
     let (src_to_xyz, src_white) = match encoding {
         ColorEncoding::Xyz => (IDENTITY, [1.0 / 3.0, 1.0 / 3.0]),
         _ => (rgb_to_xyz(from)?, from.white),
@@ -140,10 +121,7 @@ mod tests {
     }
 
     use super::*;
-
-    fn apply(m: &Mat3, v: [f64; 3]) -> [f64; 3] {
-        [0, 1, 2].map(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
-    }
+    use vismatch_core::mat3::apply;
 
     #[test]
     fn white_maps_to_white() {

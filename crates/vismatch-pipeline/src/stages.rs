@@ -5,7 +5,7 @@
 use crate::analysis::{self, CellStats, Change, VeilCurves, VISIBLE_STEP_CODES};
 use crate::census::coef_f32;
 use crate::config::{Compat, Config, Contrast, DEFAULT_VEIL_OPENING};
-use crate::display::{self, IDENTITY};
+use crate::display::IDENTITY;
 use crate::effects::{EffectDecision, Prediction};
 use crate::fovea::FovealImage;
 use crate::operator::{
@@ -141,7 +141,7 @@ impl EffectRun<'_> {
             }
             (compat, _) => {
                 let m = if compat == Compat::Paper { Mesopic::paper() } else { Mesopic::pcond() };
-                (m, vismatch_color::rgb_to_xyz(&display::chromaticities(self.src_primaries))?)
+                (m, vismatch_color::rgb_to_xyz(&self.src_primaries)?)
             }
         };
         Ok(MesopicPass::new(
