@@ -24,9 +24,10 @@
 
 use crate::error::AcuityError;
 use crate::filter::{blur_to_acuity_with, validate, BlurSizes, LevelRule};
-use crate::num::{finite_or_zero, floor_index, to_f32};
+use crate::num::finite_or_zero;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
+use vismatch_core::cast::{floor_index, to_f32};
 
 /// Which implementation of the variable-acuity filter to run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -198,7 +199,7 @@ fn disc_half_width(reach2: f64, dy: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::disc_half_width;
-    use crate::num::floor_index;
+    use vismatch_core::cast::floor_index;
 
     #[test]
     fn disc_rows_are_the_integer_points_of_the_disc() {

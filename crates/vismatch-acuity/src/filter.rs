@@ -3,10 +3,10 @@
 
 use crate::acuity::acuity;
 use crate::error::AcuityError;
-use crate::num::floor_index;
 use crate::pyramid::Coarse;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
+use vismatch_core::cast::floor_index;
 
 /// How the blur level is chosen from the acuity R (cycles/degree) and the picture's resolution
 /// ppd (pixels/degree).
@@ -460,7 +460,7 @@ mod in_place_tests {
         let mut s = 12345u64;
         let pixels = Array3::from_shape_fn((h, w, 3), |_| {
             s = s.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-            crate::num::to_f32((s >> 11) as f64 / (1u64 << 53) as f64 * 4.0)
+            vismatch_core::cast::to_f32((s >> 11) as f64 / (1u64 << 53) as f64 * 4.0)
         });
         // From the acuity floor up to daylight across the grid: some pixels blurred, some not,
         // at levels below and above 1.

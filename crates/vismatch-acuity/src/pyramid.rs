@@ -2,9 +2,10 @@
 //! interpolation between levels"; `pcond`'s scan bars in pcond4.c).
 
 use crate::error::AcuityError;
-use crate::num::{finite_or_zero, floor_index, to_f32};
+use crate::num::finite_or_zero;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
+use vismatch_core::cast::{floor_index, to_f32};
 
 /// The input pixels one output pixel of a 1-D halving covers, with their weights (at most four:
 /// a span of n/⌊n/2⌋ ≤ 3 input pixels can straddle four).

@@ -4,6 +4,7 @@
 use ndarray::parallel::prelude::*;
 use ndarray::{Array3, Axis};
 
+use vismatch_core::cast::{floor_index, to_f32_saturating};
 use vismatch_core::Mat3;
 
 use crate::scotopic::{
@@ -267,28 +268,18 @@ impl<'a> MesopicPass<'a> {
         }
         let rgb = raw.map(|v| if v.is_finite() { f64::from(v) } else { 0.0 });
         let grey = self.m.scotopic.scotopic(rgb, &self.rgb_to_xyz) / self.norm;
-        rgb.map(|c| if t <= 0.0 { to_f32(grey) } else { to_f32(t * c + (1.0 - t) * grey) })
+        rgb.map(|c| {
+            if t <= 0.0 {
+                to_f32_saturating(grey)
+            } else {
+                to_f32_saturating(t * c + (1.0 - t) * grey)
+            }
+        })
     }
-}
-
-/// f64 → f32, saturating at ±f32::MAX so a finite value stays finite.
-#[allow(clippy::cast_possible_truncation, reason = "intended narrowing of a clamped value")]
-fn to_f32(v: f64) -> f32 {
-    v.clamp(-f64::from(f32::MAX), f64::from(f32::MAX)) as f32
 }
 
 /// usize → f64 for pixel and grid indices (exact below 2⁵³).
 #[allow(clippy::cast_precision_loss, reason = "image indices are far below 2^53")]
 fn idx(i: usize) -> f64 {
     i as f64
-}
-
-/// floor of a non-negative, in-range position as an index.
-#[allow(
-    clippy::cast_possible_truncation,
-    clippy::cast_sign_loss,
-    reason = "the position is clamped to [0, grid size - 1]"
-)]
-fn floor_index(pos: f64) -> usize {
-    pos.floor() as usize
 }

@@ -48,4 +48,38 @@ mod tests {
         assert_eq!(to_f32_saturating(-1e300), -f32::MAX, "both signs");
         assert!(to_f32_saturating(f64::NAN).is_nan(), "NaN is not a number to clamp");
     }
+
+    /// The copies this replaced computed `v.floor() as usize`; truncation gives the same index
+    /// for every f64 (NaN, ±∞, ±0, (−1, 0), values past `usize::MAX`), so no index changed.
+    #[test]
+    #[allow(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "the saturating cast is what is compared"
+    )]
+    fn truncation_is_the_floor_for_every_index() {
+        let edges = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            -f64::MIN_POSITIVE,
+            -0.5,
+            -1.0,
+            -1.5,
+            1.0 - f64::EPSILON / 2.0,
+            2f64.powi(52) + 0.5,
+            2f64.powi(64),
+            1e300,
+        ];
+        let mut v = f64::MIN_POSITIVE;
+        let steps = std::iter::from_fn(|| {
+            v *= -1.37;
+            (v.abs() < 1e25).then_some(v)
+        });
+        for v in edges.into_iter().chain(steps) {
+            assert_eq!(floor_index(v), v.floor() as usize, "{v}");
+        }
+    }
 }

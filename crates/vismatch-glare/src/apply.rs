@@ -2,8 +2,8 @@
 
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
+use vismatch_core::cast::{floor_index, to_f32};
 
-use crate::sum::to_f32;
 use crate::{GlareError, VeilParams};
 
 /// Where a picture coordinate falls between foveal sample centres: the two neighbours and the
@@ -52,13 +52,6 @@ impl Tap {
         let hi = (lo + 1).min(last);
         Self { lo, hi, t: pos - lo as f64 }
     }
-}
-
-/// The integer part of a non-negative, in-range position.
-#[allow(clippy::cast_possible_truncation, reason = "pos is clamped to [0, samples - 1]")]
-#[allow(clippy::cast_sign_loss, reason = "pos is clamped to [0, samples - 1]")]
-pub(crate) fn floor_index(pos: f64) -> usize {
-    pos.floor() as usize
 }
 
 /// Adds the veil to every pixel in place (eq 11): pixel = direct_fraction · pixel + Lv(k), Lv(k)

@@ -10,8 +10,9 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
+use vismatch_core::cast::{floor_index, to_f32};
 
-use crate::sum::{checked_sources, to_f32, Sources};
+use crate::sum::{checked_sources, Sources};
 use crate::{GlareError, VeilParams, VeilWeight};
 
 /// Blocks within this many block steps of the receiver's own (in both directions) are summed
@@ -32,7 +33,7 @@ fn block_side(n: usize) -> usize {
     let near = (2 * NEAR_BLOCKS + 1) as f64;
     let b = (n as f64).sqrt().sqrt() / near.sqrt();
     if b.is_finite() && b >= 1.0 {
-        crate::apply::floor_index(b.round().min(64.0))
+        floor_index(b.round().min(64.0))
     } else {
         1
     }
@@ -194,8 +195,8 @@ fn block(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sum::to_f32;
     use crate::veil;
+    use vismatch_core::cast::to_f32;
 
     /// Directions of a `fw`×`fh` grid 1° apart (perspective) or an angular fisheye of `fov`°,
     /// with seeded dim noise and 2% bright sources.

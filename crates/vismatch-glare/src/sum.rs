@@ -2,6 +2,7 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
+use vismatch_core::cast::to_f32;
 
 use crate::{GlareError, VeilParams, VeilWeight};
 
@@ -214,10 +215,4 @@ pub fn adapt(
         .zip(veil)
         .map(|(c, v)| [0, 1, 2].map(|k| to_f32(direct * f64::from(c[k]) + f64::from(v[k]))))
         .collect())
-}
-
-/// Narrows a computed value to a pixel channel.
-#[allow(clippy::cast_possible_truncation, reason = "f64 sums are stored as f32 pixels")]
-pub(crate) fn to_f32(v: f64) -> f32 {
-    v as f32
 }

@@ -28,8 +28,9 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
+use vismatch_core::cast::to_f32;
 
-use crate::sum::{checked_sources, to_f32, Sources};
+use crate::sum::{checked_sources, Sources};
 use crate::{GlareError, VeilParams, VeilWeight};
 
 /// Sources per leaf: summed directly, as in [`crate::veil`].

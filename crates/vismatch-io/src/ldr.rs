@@ -5,6 +5,7 @@ use std::sync::OnceLock;
 
 use image::ImageEncoder;
 use rayon::prelude::*;
+use vismatch_core::cast::to_f32;
 
 use crate::error::{invalid_argument, unsupported, IoError};
 use crate::limits::zeroed;
@@ -37,15 +38,6 @@ fn decode(v: f64) -> f64 {
     } else {
         ((v + 0.055) / 1.055).powf(2.4)
     }
-}
-
-#[inline]
-#[expect(
-    clippy::cast_possible_truncation,
-    reason = "deliberate rounding of a value in [0, 1] to f32"
-)]
-fn to_f32(v: f64) -> f32 {
-    v as f32
 }
 
 /// The code value for linear `x` at `max` (255 or 65535): `round(encode(x) · max)`.

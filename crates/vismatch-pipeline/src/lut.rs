@@ -12,6 +12,7 @@
 //! crate tabulates a function by float bits.
 
 use crate::operator::Mapping;
+use vismatch_core::cast::to_f32;
 use vismatch_histogram::DisplayRange;
 
 /// Mantissa bits kept in the table index: 2⁸ entries per octave.
@@ -144,11 +145,6 @@ impl Table {
             0.0
         }
     }
-}
-
-#[expect(clippy::cast_possible_truncation, reason = "multipliers are stored as f32")]
-fn to_f32(v: f64) -> f32 {
-    v as f32
 }
 
 #[cfg(test)]
