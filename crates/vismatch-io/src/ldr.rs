@@ -9,7 +9,7 @@ use vismatch_core::cast::to_f32;
 
 use crate::error::{invalid_argument, unsupported, IoError};
 use crate::limits::zeroed;
-use crate::PngCompression;
+use crate::options::PngCompression;
 
 /// The sRGB transfer function (IEC 61966-2-1), from linear light to the encoded value.
 ///

@@ -44,6 +44,7 @@ mod error;
 mod ldr;
 mod limits;
 mod openexr;
+mod options;
 mod pfm;
 mod primaries;
 mod radiance;
@@ -58,10 +59,11 @@ pub use error::{IoError, LimitKind};
 pub use ldr::srgb_encode;
 pub use limits::Limits;
 pub use openexr::read_exr;
+pub use options::{OutputFormat, PngCompression, WriteOptions};
 pub use pfm::{read_pfm, write_pfm};
 pub use primaries::Primaries;
 pub use radiance::{read_radiance, write_radiance};
-pub use write::{write_picture, OutputFormat, PngCompression, WriteOptions};
+pub use write::write_picture;
 
 /// The file format a picture was read from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -8,6 +8,7 @@ use ndarray::{Array3, ArrayView3};
 
 use crate::error::{invalid, unsupported, IoError};
 use crate::limits::Limits;
+use crate::options::check_shape;
 use crate::{HdrPicture, PictureFormat, PictureInfo, Primaries};
 
 /// Which channels of the chosen layer become the picture.
@@ -146,7 +147,7 @@ pub(crate) fn write_exr<W: Write + Seek>(
     pixels: ArrayView3<f32>,
     primaries: Option<Primaries>,
 ) -> Result<(), IoError> {
-    let (height, width) = crate::write::check_shape(&pixels)?;
+    let (height, width) = check_shape(&pixels)?;
     let clean = |v: f32| if v.is_finite() { v } else { 0.0 };
     let channels = x::SpecificChannels::rgb(|p: x::Vec2<usize>| {
         let px = |c| clean(pixels[[p.y(), p.x(), c]]);

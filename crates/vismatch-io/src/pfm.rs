@@ -10,6 +10,7 @@ use ndarray::{Array3, ArrayView3};
 
 use crate::error::{invalid, read_error, IoError};
 use crate::limits::{reserve, Limits};
+use crate::options::check_shape;
 use crate::{HdrPicture, PictureFormat, PictureInfo};
 
 /// Longest header token accepted (a width, height or scale).
@@ -105,7 +106,7 @@ fn token<R: BufRead>(r: &mut R, what: &str) -> Result<String, IoError> {
 
 /// Writes a colour PFM, little-endian, rows bottom-up; non-finite values become 0.
 pub fn write_pfm<W: Write>(mut w: W, pixels: ArrayView3<f32>) -> Result<(), IoError> {
-    let (height, width) = crate::write::check_shape(&pixels)?;
+    let (height, width) = check_shape(&pixels)?;
     w.write_all(format!("PF\n{width} {height}\n-1.0\n").as_bytes())?;
     let mut row = Vec::new();
     for k in (0..height).rev() {

@@ -13,10 +13,9 @@ use rayon::prelude::*;
 use crate::error::LimitKind;
 use crate::error::{invalid, invalid_argument, read_error, unsupported, IoError};
 use crate::limits::{reserve, zeroed, Limits};
+use crate::options::{check_header_line, check_shape, WriteOptions};
 use crate::rgbe::{self, ScanError};
-use crate::{
-    ColorEncoding, HdrPicture, PictureFormat, PictureInfo, Primaries, ScanOrder, WriteOptions,
-};
+use crate::{ColorEncoding, HdrPicture, PictureFormat, PictureInfo, Primaries, ScanOrder};
 
 /// The header must end within this many bytes; real headers are a few KB.
 const MAX_HEADER_BYTES: u64 = 1 << 20;
@@ -368,7 +367,7 @@ pub fn write_radiance<W: Write>(
     pixels: ArrayView3<f32>,
     opts: &WriteOptions,
 ) -> Result<(), IoError> {
-    let (height, width) = crate::write::check_shape(&pixels)?;
+    let (height, width) = check_shape(&pixels)?;
     let mut header = String::from("#?RADIANCE\n");
     for line in &opts.header_lines {
         check_header_line(line)?;
@@ -415,19 +414,6 @@ pub fn write_radiance<W: Write>(
         }
     }
     w.flush()?;
-    Ok(())
-}
-
-/// A header line must stay one non-empty line, and FORMAT= is the writer's own.
-pub(crate) fn check_header_line(line: &str) -> Result<(), IoError> {
-    if line.contains('\n') || line.trim_end_matches('\r').is_empty() {
-        return Err(invalid_argument(format!("header line {line:?} is empty or has a newline")));
-    }
-    if line.starts_with("FORMAT=") {
-        return Err(invalid_argument(format!(
-            "header line {line:?}: FORMAT= comes from WriteOptions::encoding"
-        )));
-    }
     Ok(())
 }
 

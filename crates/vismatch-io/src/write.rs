@@ -1,4 +1,4 @@
-//! Choosing an output format and writing a picture to a file atomically.
+//! Writing a picture to a file atomically, in the format asked for.
 
 use std::path::Path;
 
@@ -6,127 +6,8 @@ use ndarray::ArrayView3;
 
 use crate::atomic::write_atomically;
 use crate::error::{invalid_argument, IoError};
-use crate::{ldr, openexr, pfm, radiance, ColorEncoding, Primaries};
-
-/// The file formats [`write_picture`] produces.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum OutputFormat {
-    /// PNG, sRGB, 8 (default) or 16 bits a channel.
-    Png,
-    /// Baseline JPEG, sRGB, 8 bits.
-    Jpeg,
-    /// Uncompressed TIFF, sRGB, 16 (default) or 8 bits a channel.
-    Tiff,
-    /// RADIANCE RGBE/XYZE, run-length encoded.
-    Radiance,
-    /// OpenEXR, f32 RGB, ZIP compression.
-    Exr,
-    /// Colour PFM, little-endian.
-    Pfm,
-}
-
-impl OutputFormat {
-    /// The format named by the path's extension (`.png .jpg .jpeg .tif .tiff .hdr .pic .exr
-    /// .pfm`, any case), or `None`.
-    pub fn from_path(path: &Path) -> Option<Self> {
-        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
-        Some(match ext.as_str() {
-            "png" => Self::Png,
-            "jpg" | "jpeg" => Self::Jpeg,
-            "tif" | "tiff" => Self::Tiff,
-            "hdr" | "pic" => Self::Radiance,
-            "exr" => Self::Exr,
-            "pfm" => Self::Pfm,
-            _ => return None,
-        })
-    }
-
-    /// Whether the format stores linear floating-point values (RADIANCE, OpenEXR, PFM) rather
-    /// than sRGB-encoded integers.
-    pub fn is_hdr(self) -> bool {
-        matches!(self, Self::Radiance | Self::Exr | Self::Pfm)
-    }
-}
-
-/// How hard the PNG writer compresses: a trade of write time against file size.
-///
-/// The pixels are identical; only the DEFLATE effort differs. Measured on the 4096×3072
-/// tone-mapped office render, 8 bits, 2 cores (issue 7): `Fast` 5.23 MB; `Balanced` 4.49 MB
-/// (−14 %) in about 2.4× the write time; `Best` 3.98 MB (−24 %) in about 19×. `Fast` is the
-/// default because the write is then a fraction of the whole run, and a user who wants the
-/// smallest file can ask for it (or recompress with a PNG optimiser).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum PngCompression {
-    /// The `png` crate's fdeflate path with adaptive row filters: the fastest setting that still
-    /// compresses well, an order of magnitude faster than zlib's default level.
-    #[default]
-    Fast,
-    /// zlib level 3 with adaptive filters: most of the gain of libpng's default level 6 (which
-    /// takes about 4× as long again for another 7 %).
-    Balanced,
-    /// zlib level 9 with adaptive filters.
-    Best,
-}
-
-/// How [`write_picture`] encodes its output; each field applies only to some formats.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WriteOptions {
-    /// Bits per channel: PNG 8 (default) or 16, TIFF 16 (default) or 8; ignored elsewhere.
-    pub depth: Option<u8>,
-    /// JPEG quality, 1..=100 (default 95).
-    pub jpeg_quality: u8,
-    /// PNG only: DEFLATE effort (default [`PngCompression::Fast`]).
-    pub png_compression: PngCompression,
-    /// RADIANCE only: header lines written after `#?RADIANCE`, in order (an echoed input
-    /// header, the command line, `VIEW= ...`). Each must be one non-empty line.
-    pub header_lines: Vec<String>,
-    /// RADIANCE only: whether the values are RGB (`32-bit_rle_rgbe`) or CIE XYZ
-    /// (`32-bit_rle_xyze`).
-    pub encoding: ColorEncoding,
-    /// RADIANCE: a `PRIMARIES=` line; OpenEXR: the `chromaticities` attribute.
-    pub primaries: Option<Primaries>,
-}
-
-impl Default for WriteOptions {
-    fn default() -> Self {
-        Self {
-            depth: None,
-            jpeg_quality: 95,
-            png_compression: PngCompression::default(),
-            header_lines: Vec::new(),
-            encoding: ColorEncoding::Rgb,
-            primaries: None,
-        }
-    }
-}
-
-impl WriteOptions {
-    /// Checks the options that apply to `format`, returning the bit depth to use (8 for the
-    /// formats without a choice).
-    pub fn validate(&self, format: OutputFormat) -> Result<u8, IoError> {
-        let depth = match (format, self.depth) {
-            (OutputFormat::Png, None) => 8,
-            (OutputFormat::Tiff, None) => 16,
-            (OutputFormat::Png | OutputFormat::Tiff, Some(d @ (8 | 16))) => d,
-            (OutputFormat::Png | OutputFormat::Tiff, Some(d)) => {
-                return Err(invalid_argument(format!(
-                    "bit depth {d} for {format:?} (expected 8 or 16)"
-                )))
-            }
-            _ => 8,
-        };
-        if format == OutputFormat::Jpeg && !(1..=100).contains(&self.jpeg_quality) {
-            return Err(invalid_argument(format!(
-                "JPEG quality {} (expected 1 to 100)",
-                self.jpeg_quality
-            )));
-        }
-        if format == OutputFormat::Radiance {
-            self.header_lines.iter().try_for_each(|l| radiance::check_header_line(l))?;
-        }
-        Ok(depth)
-    }
-}
+use crate::options::{check_shape, OutputFormat, WriteOptions};
+use crate::{ldr, openexr, pfm, radiance};
 
 /// Writes `pixels` (`(height, width, 3)`, top row first) to `path` in `format`.
 ///
@@ -156,14 +37,4 @@ pub fn write_picture(
         OutputFormat::Exr => openexr::write_exr(w, standard.view(), opts.primaries),
         OutputFormat::Pfm => pfm::write_pfm(w, standard.view()),
     })
-}
-
-/// `(height, width)` of a non-empty `(height, width, 3)` array.
-pub(crate) fn check_shape(pixels: &ArrayView3<f32>) -> Result<(usize, usize), IoError> {
-    match pixels.dim() {
-        (h, w, 3) if h > 0 && w > 0 => Ok((h, w)),
-        (h, w, c) => Err(invalid_argument(format!(
-            "pixel array is {h}x{w}x{c} (expected height x width x 3, non-empty)"
-        ))),
-    }
 }
