@@ -1,4 +1,6 @@
-//! Replace-by-rename writing, so a failed write never damages an existing file.
+//! Replace-by-rename writing, so a failed write never damages an existing file: pictures
+//! ([`write_picture`](crate::write_picture)) and the files that go with them
+//! ([`write_file_atomically`]) alike.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{BufWriter, Write};
@@ -23,6 +25,15 @@ impl Drop for TempFile {
             let _ = fs::remove_file(&self.path);
         }
     }
+}
+
+/// Writes `contents` to `path` as [`write_picture`](crate::write_picture) writes a picture: into
+/// a new temporary file beside it, renamed over it when complete, so that a failure never leaves
+/// a partial or clobbered file; devices and pipes are written in place. For the text that goes
+/// with a picture (a mapping table, a JSON report), so every output of a run is replaced the
+/// same way.
+pub fn write_file_atomically(path: &Path, contents: &[u8]) -> Result<(), IoError> {
+    write_atomically(path, |w| Ok(w.write_all(contents)?))
 }
 
 /// Runs `write` on a new temporary file next to `target`, then renames it over `target`.

@@ -55,6 +55,7 @@ use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 
+pub use atomic::write_file_atomically;
 pub use error::{IoError, LimitKind};
 pub use ldr::srgb_encode;
 pub use limits::Limits;

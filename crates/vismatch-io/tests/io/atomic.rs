@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use ndarray::Array3;
-use vismatch_io::{write_picture, IoError, OutputFormat, WriteOptions};
+use vismatch_io::{write_file_atomically, write_picture, IoError, OutputFormat, WriteOptions};
 
 use crate::common::ramp;
 
@@ -86,6 +86,19 @@ fn successful_writes_replace_the_target() {
         assert_ne!(std::fs::read(&target).expect("new"), b"old", "{format:?} replaced");
     }
     assert_eq!(entries(dir.path()).len(), 6, "only the targets");
+}
+
+#[test]
+fn text_files_are_replaced_the_same_way() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let target = dir.path().join("map.txt");
+    std::fs::write(&target, b"old").expect("seed");
+    write_file_atomically(&target, b"1 2\n").expect("writes");
+    assert_eq!(std::fs::read(&target).expect("new"), b"1 2\n", "replaced");
+    let missing = dir.path().join("no/such/dir/map.txt");
+    let err = write_file_atomically(&missing, b"x").expect_err("no directory");
+    assert!(matches!(err, IoError::Io(_)), "{err:?}");
+    assert_eq!(entries(dir.path()), ["map.txt"], "no temporary files left");
 }
 
 /// Regression: writing to a device must not replace it with a regular file
