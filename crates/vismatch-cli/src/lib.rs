@@ -12,11 +12,13 @@ mod pcond;
 
 use args::{HiArgs, LowArgs};
 use clap::Parser;
-use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
-use vismatch_io::{read_picture, write_picture, Limits, OutputFormat, WriteOptions};
+use vismatch_io::{
+    read_picture, write_file_atomically, write_picture, Limits, OutputFormat, PictureInfo,
+    WriteOptions,
+};
 use vismatch_pipeline::{report::ms_since, run as run_pipeline, PipelineError, RunOptions, Target};
 
 /// A failure, already sorted by exit code.
@@ -142,27 +144,34 @@ fn check_output_dir(path: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Write text next to `path`, then rename it into place, so a failure never
-/// leaves a partial or clobbered file.
+/// Write text to `path` atomically ([`vismatch_io::write_file_atomically`]: beside it, then
+/// renamed into place), so a failure never leaves a partial or clobbered file.
 fn write_atomic(path: &Path, text: &str) -> Result<(), Failure> {
-    let fail = |e: std::io::Error| Failure::Output(format!("{}: {}", path.display(), e));
-    // Devices and pipes (`/dev/null`, a FIFO) are written in place: renaming
-    // over them would replace the device with a regular file.
-    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
-        return std::fs::OpenOptions::new()
-            .write(true)
-            .open(path)
-            .and_then(|mut f| f.write_all(text.as_bytes()))
-            .map_err(fail);
+    write_file_atomically(path, text.as_bytes())
+        .map_err(|e| Failure::Output(format!("{}: {}", path.display(), chain(&e))))
+}
+
+/// The RADIANCE header lines both front ends give their output after `#?RADIANCE` (the writer
+/// adds `FORMAT=`): the input's own lines, its `PIXASPECT=` when `keep_pixel_aspect` (pcond
+/// keeps it; `vismatch` has never written it) and it is not 1, its `VIEW=`, then the command
+/// line. `vismatch pcond` appends its `PRIMARIES=` and `EXPOSURE=` lines after these.
+fn header_lines(input: &PictureInfo, keep_pixel_aspect: bool, command_line: String) -> Vec<String> {
+    let mut header = input.other_lines.clone();
+    if keep_pixel_aspect && input.pixel_aspect != 1.0 {
+        header.push(format!("PIXASPECT= {}", input.pixel_aspect));
     }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new().prefix(".vismatch-").tempfile_in(dir).map_err(fail)?;
-    tmp.write_all(text.as_bytes()).map_err(fail)?;
-    tmp.persist(path).map_err(|e| fail(e.error))?;
-    Ok(())
+    if let Some(v) = &input.view {
+        header.push(format!("VIEW= {v}"));
+    }
+    header.push(command_line);
+    header
+}
+
+/// Writes the `--map` (`-x`) table: a line `Lw Ld` in cd/m² per histogram bin centre, as
+/// pcond's `-x` writes it.
+fn write_mapping(path: &Path, mapping: &[[f64; 2]]) -> Result<(), Failure> {
+    let text: String = mapping.iter().map(|[w, d]| format!("{w:.6e} {d:.6e}\n")).collect();
+    write_atomic(path, &text)
 }
 
 fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
@@ -175,17 +184,13 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
     let pic = read_picture(&hi.input, &Limits::default())
         .map_err(|e| Failure::Input(format!("{input}: {}", chain(&e))))?;
     let read_ms = ms_since(t);
-    let mut header: Vec<String> = pic.info.other_lines.clone();
-    if let Some(v) = &pic.info.view {
-        header.push(format!("VIEW= {v}"));
-    }
+    let header = header_lines(&pic.info, false, command_line.replace(['\n', '\r'], " "));
     let target = if hi.format.is_hdr() { Target::Native } else { Target::Srgb };
     let mut rendered = run_pipeline(pic, &hi.config, target, RunOptions { strict: hi.strict })
         .map_err(|e| match e {
             PipelineError::Config(_) => Failure::Usage(chain(&e)),
             _ => Failure::Input(format!("{input}: {}", chain(&e))),
         })?;
-    header.push(command_line.replace(['\n', '\r'], " "));
     let opts = WriteOptions {
         depth: hi.depth,
         png_compression: hi.png_compression,
@@ -202,9 +207,7 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
     report.timings_ms.write = Some(ms_since(t));
     report.input.path = input;
     if let Some(m) = &hi.map {
-        let text: String =
-            report.mapping.iter().map(|[w, d]| format!("{w:.6e} {d:.6e}\n")).collect();
-        write_atomic(m, &text)?;
+        write_mapping(m, &report.mapping)?;
     }
     report.timings_ms.total = Some(ms_since(start));
     if hi.explain {

@@ -31,7 +31,7 @@
 //! luminance in cd/m², as for the histogram mapping.
 
 use crate::args::LowArgs;
-use crate::{chain, check_output_dir, write_atomic, Failure};
+use crate::{chain, check_output_dir, header_lines, write_mapping, Failure};
 use clap::Parser;
 use std::ffi::{OsStr, OsString};
 use std::io::{BufWriter, Read, Write};
@@ -495,13 +495,8 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
     }
     // pcond's header: the input's lines (less FORMAT, PRIMARIES and
     // EXPOSURE), then its command line, PRIMARIES, EXPOSURE.
-    let mut header: Vec<String> = pic.info.other_lines.clone();
-    if pic.info.pixel_aspect != 1.0 {
-        header.push(format!("PIXASPECT= {}", pic.info.pixel_aspect));
-    }
-    if let Some(v) = &pic.info.view {
-        header.push(format!("VIEW= {v}"));
-    }
+    let words: Vec<String> = std::env::args_os().map(|a| header_word(&a)).collect();
+    let mut header = header_lines(&pic.info, true, words.join(" "));
     // pcond names the output primaries when -p gave them or they are not
     // RADIANCE's (a standard PRIMARIES= line written to 4 decimals counts as
     // standard, as pcond's own output shows).
@@ -511,8 +506,6 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
             PipelineError::Config(_) => Failure::Usage(chain(&e)),
             _ => Failure::Input(format!("{input}: {}", chain(&e))),
         })?;
-    let words: Vec<String> = std::env::args_os().map(|a| header_word(&a)).collect();
-    header.push(words.join(" "));
     let p = rendered.primaries;
     let r = Primaries::RADIANCE;
     let standard = [p.red, p.green, p.blue, p.white]
@@ -551,9 +544,7 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
         }
     }
     if let Some(m) = &hi.map {
-        let text: String =
-            report.mapping.iter().map(|[w, d]| format!("{w:.6e} {d:.6e}\n")).collect();
-        write_atomic(m, &text)?;
+        write_mapping(m, &report.mapping)?;
     }
     Ok(())
 }
