@@ -19,6 +19,7 @@ use vismatch_io::{
     read_picture, write_file_atomically, write_picture, Limits, OutputFormat, PictureInfo,
     WriteOptions,
 };
+use vismatch_pipeline::analysis::VISIBLE_STEP_CODES;
 use vismatch_pipeline::{report::ms_since, run as run_pipeline, PipelineError, RunOptions, Target};
 
 /// A failure, already sorted by exit code.
@@ -225,11 +226,11 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
             r.fovea.height
         );
         let rule = match r.contrast.compat {
-            vismatch_pipeline::Compat::Paper => {
+            vismatch_pipeline::Compat::Paper => format!(
                 "auto skips an effect when it would change no pixel of the 8-bit output by \
-                 more than 1 code value"
-            }
-            vismatch_pipeline::Compat::Pcond => "auto follows pcond's rules",
+                 more than {VISIBLE_STEP_CODES} code value"
+            ),
+            vismatch_pipeline::Compat::Pcond => "auto follows pcond's rules".to_owned(),
         };
         let analysis =
             r.timings_ms.analysis.map_or(String::new(), |t| format!("; analysis {t:.1} ms"));
