@@ -103,7 +103,12 @@ where
             return ExitCode::from(1);
         }
     };
-    let result = low.resolve().map_err(Failure::Usage).and_then(|hi| execute(&hi, &command_line));
+    finish(low.resolve().map_err(Failure::Usage).and_then(|hi| execute(&hi, &command_line)))
+}
+
+/// Where both front ends end: a failure becomes its one-line message on stderr and its exit
+/// code.
+fn finish(result: Result<(), Failure>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {

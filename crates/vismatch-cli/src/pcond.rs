@@ -31,7 +31,7 @@
 //! luminance in cd/m², as for the histogram mapping.
 
 use crate::args::LowArgs;
-use crate::{chain, check_output_dir, header_lines, write_mapping, Failure};
+use crate::{chain, check_output_dir, finish, header_lines, write_mapping, Failure};
 use clap::Parser;
 use std::ffi::{OsStr, OsString};
 use std::io::{BufWriter, Read, Write};
@@ -460,13 +460,7 @@ pub(crate) fn main(args: &[OsString]) -> ExitCode {
         Ok(Parsed::Run(low)) => low.resolve().map_err(Failure::Usage).and_then(|hi| execute(&hi)),
         Err(e) => Err(Failure::Usage(e)),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(f) => {
-            eprintln!("vismatch: error: {}", f.message());
-            ExitCode::from(f.code())
-        }
-    }
+    finish(result)
 }
 
 fn execute(hi: &PcondHi) -> Result<(), Failure> {
