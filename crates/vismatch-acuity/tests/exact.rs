@@ -238,22 +238,3 @@ fn mip_map_and_exact_gaussian_agree_on_a_grating_and_an_edge() {
         }
     }
 }
-
-#[test]
-fn same_result_on_one_and_two_threads() {
-    let p = Array3::from_shape_fn((37, 53, 3), |(y, x, c)| ((x * 31 + y * 17 + c) % 23) as f32);
-    let la: Vec<f64> = (0..12).map(|i| 10f64.powf(f64::from(i) / 2.0 - 4.0)).collect();
-    let ppd: Vec<f64> = (0..12).map(|i| 20.0 + 5.0 * f64::from(i)).collect();
-    let run = |n: usize, rule: LevelRule| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("pool")
-            .install(|| blur_to_acuity_exact(p.view(), &la, &ppd, 4, 3, rule).expect("valid"))
-    };
-    for rule in [LevelRule::Paper, LevelRule::Pcond] {
-        let (a, b) = (run(1, rule), run(2, rule));
-        assert_eq!(a, b, "thread count changed the output ({rule:?})");
-        assert_ne!(a, p, "this scene does blur somewhere ({rule:?})");
-    }
-}

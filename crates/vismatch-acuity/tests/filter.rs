@@ -4,7 +4,8 @@
 
 use ndarray::Array3;
 use vismatch_acuity::{
-    acuity, blur_to_acuity, blur_to_acuity_with, AcuityError, LevelRule, ACUITY_FLOOR,
+    acuity, blur_to_acuity, blur_to_acuity_using, blur_to_acuity_with, AcuityError, AcuityFilter,
+    LevelRule, ACUITY_FLOOR,
 };
 
 /// One-pixel checkerboard of 2 and 0 (mean 1): every 2×2 box of it is exactly 1.
@@ -130,21 +131,23 @@ fn bad_arguments_are_errors_not_panics() {
     assert!(out.iter().all(|&v| (v - 1.0).abs() < 1e-6), "NaN La blurs fully");
 }
 
+/// Both filters, the mip-map and the exact Gaussian: rows are split among threads, never a
+/// row's sum, so the thread count cannot change a bit.
 #[test]
 fn same_result_on_one_and_two_threads() {
     let p = Array3::from_shape_fn((37, 53, 3), |(y, x, c)| ((x * 31 + y * 17 + c) % 23) as f32);
     let la: Vec<f64> = (0..12).map(|i| 10f64.powf(f64::from(i) / 2.0 - 4.0)).collect();
     let ppd: Vec<f64> = (0..12).map(|i| 20.0 + 5.0 * f64::from(i)).collect();
-    let run = |n: usize, rule: LevelRule| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("pool")
-            .install(|| blur_to_acuity_with(p.view(), &la, &ppd, 4, 3, rule).expect("valid"))
+    let run = |n: usize, rule: LevelRule, filter: AcuityFilter| {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("pool").install(|| {
+            blur_to_acuity_using(p.view(), &la, &ppd, 4, 3, rule, filter).expect("valid")
+        })
     };
-    for rule in [LevelRule::Paper, LevelRule::Pcond] {
-        let (a, b) = (run(1, rule), run(2, rule));
-        assert_eq!(a, b, "thread count changed the output ({rule:?})");
-        assert_ne!(a, p, "this scene does blur somewhere ({rule:?})");
+    for filter in [AcuityFilter::MipMap, AcuityFilter::ExactGaussian] {
+        for rule in [LevelRule::Paper, LevelRule::Pcond] {
+            let (a, b) = (run(1, rule, filter), run(2, rule, filter));
+            assert_eq!(a, b, "thread count changed the output ({filter:?}, {rule:?})");
+            assert_ne!(a, p, "this scene does blur somewhere ({filter:?}, {rule:?})");
+        }
     }
 }
