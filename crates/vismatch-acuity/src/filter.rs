@@ -7,6 +7,7 @@ use crate::pyramid::Coarse;
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
 use vismatch_core::cast::floor_index;
+use vismatch_core::grid::Tap;
 
 /// How the blur level is chosen from the acuity R (cycles/degree) and the picture's resolution
 /// ppd (pixels/degree).
@@ -52,25 +53,12 @@ impl LevelRule {
     }
 }
 
-/// Bilinear interpolation on the foveal grid, row 0 at the top, sample centres at
-/// ((i+½)/fw, (j+½)/fh) of the picture; clamped at the edges (never extrapolated, unlike
-/// `pcond`'s `acuscan`, which extrapolates the outer half-cell linearly).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct GridPos {
-    i0: usize,
-    i1: usize,
-    t: f64,
-}
-
-fn grid_pos(p: usize, n_pix: usize, n_grid: usize) -> GridPos {
-    let g = ((p as f64 + 0.5) / n_pix as f64 * n_grid as f64 - 0.5).clamp(0.0, (n_grid - 1) as f64);
-    let i0 = floor_index(g).min(n_grid - 1);
-    GridPos { i0, i1: (i0 + 1).min(n_grid - 1), t: g - i0 as f64 }
-}
-
-fn lerp2(v: &[f64], fw: usize, gx: GridPos, gy: GridPos) -> f64 {
-    let top = (1.0 - gx.t) * v[gy.i0 * fw + gx.i0] + gx.t * v[gy.i0 * fw + gx.i1];
-    let bot = (1.0 - gx.t) * v[gy.i1 * fw + gx.i0] + gx.t * v[gy.i1 * fw + gx.i1];
+/// Bilinear interpolation on the foveal grid, row 0 at the top, at the [`Tap`]s of a pixel's
+/// column and row: clamped at the edges (never extrapolated, unlike `pcond`'s `acuscan`, which
+/// extrapolates the outer half-cell linearly).
+fn lerp2(v: &[f64], fw: usize, gx: Tap, gy: Tap) -> f64 {
+    let top = (1.0 - gx.t) * v[gy.lo * fw + gx.lo] + gx.t * v[gy.lo * fw + gx.hi];
+    let bot = (1.0 - gx.t) * v[gy.hi * fw + gx.lo] + gx.t * v[gy.hi * fw + gx.hi];
     (1.0 - gy.t) * top + gy.t * bot
 }
 
@@ -88,7 +76,7 @@ pub(crate) struct BlurSizes<'a> {
     rate: Vec<f64>,
     /// Per foveal cell: whether any pixel in it can need a blur.
     needs: Vec<bool>,
-    columns: Vec<GridPos>,
+    columns: Vec<Tap>,
 }
 
 impl<'a> BlurSizes<'a> {
@@ -124,7 +112,7 @@ impl<'a> BlurSizes<'a> {
         };
         let needs =
             (0..fh).flat_map(|j| (0..fw).map(move |i| (i, j))).map(|(i, j)| cell(i, j)).collect();
-        let columns = (0..w).map(|x| grid_pos(x, w, fw)).collect();
+        let columns = (0..w).map(|x| Tap::new(x, w, fw)).collect();
         BlurSizes { la, ppd, fw, fh, rule, rate, needs, columns }
     }
 
@@ -134,15 +122,15 @@ impl<'a> BlurSizes<'a> {
     }
 
     /// The grid position of row `y` of a picture `h` rows high.
-    pub(crate) fn row(&self, y: usize, h: usize) -> GridPos {
-        grid_pos(y, h, self.fh)
+    pub(crate) fn row(&self, y: usize, h: usize) -> Tap {
+        Tap::new(y, h, self.fh)
     }
 
     /// The blur size (pixels, > 1) of pixel column `x` in the row at `gy`, or `None` when the
     /// pixel needs no blur.
-    pub(crate) fn size(&self, x: usize, gy: GridPos) -> Option<f64> {
+    pub(crate) fn size(&self, x: usize, gy: Tap) -> Option<f64> {
         let gx = self.columns[x];
-        if !self.needs[gy.i0 * self.fw + gx.i0] {
+        if !self.needs[gy.lo * self.fw + gx.lo] {
             return None;
         }
         let size = match self.rule {
@@ -330,7 +318,7 @@ impl std::fmt::Debug for AcuityBlur<'_> {
 #[derive(Clone, Copy, Debug)]
 pub struct BlurRow {
     y: usize,
-    gy: GridPos,
+    gy: Tap,
 }
 
 impl<'a> AcuityBlur<'a> {

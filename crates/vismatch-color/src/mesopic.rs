@@ -4,7 +4,8 @@
 use ndarray::parallel::prelude::*;
 use ndarray::{Array3, Axis};
 
-use vismatch_core::cast::{floor_index, to_f32_saturating};
+use vismatch_core::cast::to_f32_saturating;
+use vismatch_core::grid::Tap;
 use vismatch_core::Mat3;
 
 use crate::scotopic::{
@@ -103,16 +104,9 @@ struct Grid<'a> {
 }
 
 impl Grid<'_> {
-    /// Interpolation position along one axis: pixel `p` of `n` on a grid of `g` samples whose
-    /// centres sit at (i + 0.5)/g; clamped to the outer centres. Returns (i0, i1, weight of i1).
-    fn axis(p: usize, n: usize, g: usize) -> (usize, usize, f64) {
-        let pos = ((idx(p) + 0.5) / idx(n) * idx(g) - 0.5).clamp(0.0, idx(g - 1));
-        let i0 = floor_index(pos).min(g - 1);
-        let i1 = (i0 + 1).min(g - 1);
-        (i0, i1, (pos - idx(i0)).clamp(0.0, 1.0))
-    }
-
-    fn at(&self, (y0, y1, fy): (usize, usize, f64), (x0, x1, fx): (usize, usize, f64)) -> f64 {
+    /// La at the [`Tap`]s of a pixel's row and column (clamped to the outer centres).
+    fn at(&self, ya: Tap, xa: Tap) -> f64 {
+        let (Tap { lo: y0, hi: y1, t: fy }, Tap { lo: x0, hi: x1, t: fx }) = (ya, xa);
         let v = |x: usize, y: usize| self.la[y * self.w + x];
         let top = v(x0, y0) + fx * (v(x1, y0) - v(x0, y0));
         let bot = v(x0, y1) + fx * (v(x1, y1) - v(x0, y1));
@@ -202,7 +196,7 @@ impl std::fmt::Debug for MesopicPass<'_> {
 /// The interpolation row of one picture row of a [`MesopicPass`] ([`MesopicPass::row`]).
 #[derive(Clone, Copy, Debug)]
 pub struct MesopicRow {
-    ya: Option<(usize, usize, f64)>,
+    ya: Option<Tap>,
 }
 
 impl<'a> MesopicPass<'a> {
@@ -248,7 +242,7 @@ impl<'a> MesopicPass<'a> {
     /// What [`MesopicPass::pixel`] needs of picture row `y` (computed once per row).
     #[must_use]
     pub fn row(&self, y: usize) -> MesopicRow {
-        MesopicRow { ya: self.grid.map(|g| Grid::axis(y, self.h, g.h)) }
+        MesopicRow { ya: self.grid.map(|g| Tap::new(y, self.h, g.h)) }
     }
 
     /// Pixel `x` of `row`, of raw colour `raw`, after the colour loss.
@@ -256,7 +250,7 @@ impl<'a> MesopicPass<'a> {
     #[must_use]
     pub fn pixel(&self, row: MesopicRow, x: usize, raw: [f32; 3]) -> [f32; 3] {
         let l = match (self.grid, row.ya) {
-            (Some(g), Some(ya)) => g.at(ya, Grid::axis(x, self.w, g.w)),
+            (Some(g), Some(ya)) => g.at(ya, Tap::new(x, self.w, g.w)),
             _ => {
                 let c = self.lum_coef;
                 c[0] * f64::from(raw[0]) + c[1] * f64::from(raw[1]) + c[2] * f64::from(raw[2])
@@ -276,10 +270,4 @@ impl<'a> MesopicPass<'a> {
             }
         })
     }
-}
-
-/// usize → f64 for pixel and grid indices (exact below 2⁵³).
-#[allow(clippy::cast_precision_loss, reason = "image indices are far below 2^53")]
-fn idx(i: usize) -> f64 {
-    i as f64
 }

@@ -1,6 +1,7 @@
 //! The few things every vismatch stage shares, each defined once: the chromaticities of an
 //! RGB space ([`Primaries`]), 3×3 colour matrices ([`Mat3`]), RADIANCE's shared-exponent pixel
-//! ([`rgbe`]) and the narrowing conversions the workspace makes ([`cast`]).
+//! ([`rgbe`]), the narrowing conversions the workspace makes ([`cast`]) and where a pixel falls
+//! on the foveal grid ([`grid`]).
 //!
 //! # Where do I start
 //!
@@ -25,6 +26,7 @@
 //! ```
 
 pub mod cast;
+pub mod grid;
 pub mod mat3;
 mod primaries;
 pub mod rgbe;

@@ -3,17 +3,9 @@
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
 use vismatch_core::cast::{floor_index, to_f32};
+use vismatch_core::grid::Tap;
 
 use crate::{GlareError, VeilParams};
-
-/// Where a picture coordinate falls between foveal sample centres: the two neighbours and the
-/// weight of the second.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Tap {
-    lo: usize,
-    hi: usize,
-    t: f64,
-}
 
 /// What the interpolation does beyond the outermost foveal sample centres.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -27,30 +19,18 @@ pub enum VeilEdges {
     Extrapolate,
 }
 
-impl Tap {
-    /// [`Tap::new`] or pcond's extrapolating rule.
-    fn with_edges(k: usize, len: usize, samples: usize, edges: VeilEdges) -> Self {
-        match edges {
-            VeilEdges::Clamp => Self::new(k, len, samples),
-            VeilEdges::Extrapolate if samples >= 2 => {
-                let pos = (k as f64 + 0.5) / len as f64 * samples as f64 - 0.5;
-                // C's double-to-int conversion truncates toward zero; pos > -0.5 here.
-                let lo = floor_index(pos.max(0.0)).min(samples - 2);
-                Self { lo, hi: lo + 1, t: pos - lo as f64 }
-            }
-            VeilEdges::Extrapolate => Self::new(k, len, samples),
+/// Where pixel `k` of `len` falls between the `samples` foveal centres along one axis:
+/// [`Tap::new`] (the edge values hold) or pcond's extrapolating rule.
+fn tap(k: usize, len: usize, samples: usize, edges: VeilEdges) -> Tap {
+    match edges {
+        VeilEdges::Clamp => Tap::new(k, len, samples),
+        VeilEdges::Extrapolate if samples >= 2 => {
+            let pos = (k as f64 + 0.5) / len as f64 * samples as f64 - 0.5;
+            // C's double-to-int conversion truncates toward zero; pos > -0.5 here.
+            let lo = floor_index(pos.max(0.0)).min(samples - 2);
+            Tap { lo, hi: lo + 1, t: pos - lo as f64 }
         }
-    }
-
-    /// Pixel `k` of `len` against `samples` centres at (s + 0.5)/samples of the picture, clamped
-    /// to the outermost centres.
-    fn new(k: usize, len: usize, samples: usize) -> Self {
-        let pos = (k as f64 + 0.5) / len as f64 * samples as f64 - 0.5;
-        let last = samples - 1;
-        let pos = pos.clamp(0.0, last as f64);
-        let lo = floor_index(pos).min(last);
-        let hi = (lo + 1).min(last);
-        Self { lo, hi, t: pos - lo as f64 }
+        VeilEdges::Extrapolate => Tap::new(k, len, samples),
     }
 }
 
@@ -155,7 +135,7 @@ impl<'a> VeilField<'a> {
         if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(veil.len()) {
             return Err(GlareError::GridMismatch { fw, fh, samples: veil.len() });
         }
-        let columns = (0..cols).map(|x| Tap::with_edges(x, cols, fw, edges)).collect();
+        let columns = (0..cols).map(|x| tap(x, cols, fw, edges)).collect();
         Ok(Self { veil, fw, fh, rows, columns, direct: params.direct_fraction, edges })
     }
 
@@ -167,7 +147,7 @@ impl<'a> VeilField<'a> {
 
     /// Blends the two foveal veil rows around picture row `y` into `line` (`fw` long).
     pub(crate) fn blend_row(&self, y: usize, line: &mut [[f64; 3]]) {
-        let ty = Tap::with_edges(y, self.rows, self.fh, self.edges);
+        let ty = tap(y, self.rows, self.fh, self.edges);
         let fw = self.fw;
         let (top, bottom) = (&self.veil[ty.lo * fw..][..fw], &self.veil[ty.hi * fw..][..fw]);
         for ((l, t), b) in line.iter_mut().zip(top).zip(bottom) {
@@ -201,26 +181,11 @@ mod tests {
     #[test]
     fn pcond_taps_extrapolate_half_a_sample_beyond_the_edges() {
         // 8 pixels over 2 samples: pixel 0 sits at position -0.375, pixel 7 at 1.375.
-        let t0 = Tap::with_edges(0, 8, 2, VeilEdges::Extrapolate);
+        let t0 = tap(0, 8, 2, VeilEdges::Extrapolate);
         assert_eq!((t0.lo, t0.hi, t0.t), (0, 1, -0.375), "left of the first centre");
-        let t7 = Tap::with_edges(7, 8, 2, VeilEdges::Extrapolate);
+        let t7 = tap(7, 8, 2, VeilEdges::Extrapolate);
         assert_eq!((t7.lo, t7.hi, t7.t), (0, 1, 1.375), "right of the last centre");
-        let inside = Tap::with_edges(3, 8, 2, VeilEdges::Extrapolate);
+        let inside = tap(3, 8, 2, VeilEdges::Extrapolate);
         assert_eq!(inside, Tap::new(3, 8, 2), "between centres both rules agree");
-    }
-
-    #[test]
-    fn taps_hit_centres_and_clamp() {
-        // 8 pixels over 2 samples: centres at pixel positions 1.5 and 5.5.
-        let taps: Vec<Tap> = (0..8).map(|k| Tap::new(k, 8, 2)).collect();
-        assert_eq!(taps[0], Tap { lo: 0, hi: 1, t: 0.0 }, "clamped left of the first centre");
-        assert_eq!(taps[1], Tap { lo: 0, hi: 1, t: 0.0 }, "left of the first centre");
-        assert_eq!(taps[2], Tap { lo: 0, hi: 1, t: 0.125 }, "just past the first centre");
-        assert_eq!(taps[7], Tap { lo: 1, hi: 1, t: 0.0 }, "clamped at the last centre");
-        // 3 pixels over 3 samples: each pixel is a centre.
-        for k in 0..3 {
-            let tap = Tap::new(k, 3, 3);
-            assert_eq!((tap.lo, tap.t), (k, 0.0), "pixel {k} is sample {k}'s centre");
-        }
     }
 }
