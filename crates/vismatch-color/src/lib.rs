@@ -85,12 +85,13 @@ mod scotopic;
 
 pub use error::ColorError;
 pub use matrix::{invert, rgb_to_xyz, xyz_to_rgb};
-// The workspace's one chromaticity and matrix types (`vismatch-core`), re-exported because this
-// crate's functions take and return them.
 pub use mesopic::{apply_mesopic, color_fraction, Mesopic, MesopicPass, MesopicRow, RampOn};
 pub use scotopic::{
     scotopic_from_rgb_pcond, scotopic_from_xyz, ScotopicModel, BOTTOM_MESOPIC,
     EQUAL_ENERGY_SCOTOPIC_RATIO, PCOND_BOTTOM_MESOPIC, PCOND_SCOTOPIC_WEIGHTS, PCOND_TOP_MESOPIC,
     SCOTOPIC_WHITE_RATIO, TOP_MESOPIC,
 };
+
+// The workspace's one chromaticity and matrix types (`vismatch-core`), re-exported because this
+// crate's functions take and return them.
 pub use vismatch_core::{Mat3, Primaries};
