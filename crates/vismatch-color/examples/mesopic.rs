@@ -26,9 +26,7 @@ use picture::{
     default_input, output_format, positional, positive, read, same_header, sig, write, Failure,
     Spread, WHITE_EFFICACY,
 };
-use vismatch_color::{
-    apply_mesopic, rgb_to_xyz, Chromaticities, ColorError, Mat3, Mesopic, ScotopicModel,
-};
+use vismatch_color::{apply_mesopic, rgb_to_xyz, ColorError, Mat3, Mesopic, ScotopicModel};
 use vismatch_core::mat3::IDENTITY;
 use vismatch_core::Primaries;
 use vismatch_io::{ColorEncoding, PictureInfo};
@@ -58,14 +56,12 @@ fn color_failure(e: ColorError) -> Failure {
 }
 
 /// The picture's RGB→XYZ matrix: its `PRIMARIES=` (RADIANCE's when it has none), or the
-/// identity for an XYZE picture. (The one place this example names the crate's primaries type.)
+/// identity for an XYZE picture.
 fn rgb_to_xyz_of(info: &PictureInfo) -> Result<Mat3, Failure> {
     if info.encoding == ColorEncoding::Xyz {
         return Ok(IDENTITY);
     }
-    let p = info.primaries.unwrap_or(Primaries::RADIANCE);
-    let c = Chromaticities { red: p.red, green: p.green, blue: p.blue, white: p.white };
-    rgb_to_xyz(&c).map_err(color_failure)
+    rgb_to_xyz(&info.primaries.unwrap_or(Primaries::RADIANCE)).map_err(color_failure)
 }
 
 fn run(args: &[String]) -> Result<Summary, Failure> {

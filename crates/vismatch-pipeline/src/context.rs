@@ -4,7 +4,7 @@
 
 use crate::config::Config;
 use crate::counting::{build_histogram, HistogramInputs};
-use crate::display::{self, IDENTITY};
+use crate::display::IDENTITY;
 use crate::error::PipelineError;
 use crate::fovea::FovealImage;
 use crate::map_pass::PixelMap;
@@ -114,10 +114,7 @@ impl EffectContext<'_> {
     ) -> Result<MesopicPass<'p>, PipelineError> {
         let (m, to_xyz) = match self.plan.encoding {
             ColorEncoding::Xyz => (self.rules.mesopic_xyz, IDENTITY),
-            _ => (
-                self.rules.mesopic_rgb,
-                vismatch_color::rgb_to_xyz(&display::chromaticities(self.plan.src_primaries))?,
-            ),
+            _ => (self.rules.mesopic_rgb, vismatch_color::rgb_to_xyz(&self.plan.src_primaries)?),
         };
         Ok(MesopicPass::new(
             self.plan.coef,
