@@ -163,6 +163,83 @@ proptest! {
     }
 }
 
+/// The mapping of `r` at world luminance `lw`: within the display, and its slope at most the
+/// ceiling's bound, ΔLt(Ld)/ΔLt(Lw) (Table 1) or Ld/Lw, with float rounding as the only
+/// allowance. Returns Ld.
+fn check_ceiling_at(
+    r: &Rendered,
+    human: bool,
+    lw: f64,
+    ld_range: (f64, f64),
+) -> Result<f64, TestCaseError> {
+    let ld = r.mapping.display_luminance(lw);
+    let (lo, hi) = ld_range;
+    prop_assert!(
+        ld >= lo * (1.0 - 1e-12) && ld <= hi * (1.0 + 1e-12),
+        "Ld {} outside [{}, {}]",
+        ld,
+        lo,
+        hi
+    );
+    let slope = r.mapping.slope(lw);
+    let bound = if human { vismatch::tvi::ceiling_ratio(ld, lw) } else { ld / lw };
+    prop_assert!(
+        slope <= bound * (1.0 + 1e-9),
+        "{:?}: slope {} above the bound {} at Lw {} (Ld {}), {:.6}×",
+        r.report.contrast.operator,
+        slope,
+        bound,
+        lw,
+        ld,
+        slope / bound
+    );
+    Ok(ld)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(48), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The ceilings hold strictly through the whole operator (issue 20): on any picture, for
+    /// either ceiling and any display, whatever the effects decide, the mapping's slope is at
+    /// most the ceiling's bound at every world luminance probed — at and between the bin
+    /// centres and beyond both ends of the histogram — with no tolerance derived from the
+    /// trimming's convergence; and the mapping is monotonic and within [Ldmin, Ldmax].
+    #[test]
+    fn r20_the_mapping_never_exceeds_its_ceiling(
+        p in picture(-6.0, 14.0, 4),
+        human in any::<bool>(),
+        ld_max in 10.0f64..2000.0,
+        range in 10.0f64..1e5,
+        veil in effect(),
+        probes in prop::collection::vec(-0.1f64..1.1, 64),
+    ) {
+        let config = Config {
+            contrast: if human { Contrast::Human } else { Contrast::Linear },
+            display_max: ld_max,
+            display_range: range,
+            veil,
+            fov: Some((60.0, None)),
+            ..Config::default()
+        };
+        let r = render(p, &config, Target::Srgb);
+        if r.report.contrast.operator == OperatorKind::Black {
+            return Ok(());
+        }
+        let [lo, hi] = r.report.contrast.histogram_range;
+        let (blo, bhi) = (lo.ln(), hi.ln());
+        let ld_range = (ld_max / range, ld_max);
+        let mut xs: Vec<f64> = probes.iter().map(|t| blo + t * (bhi - blo)).collect();
+        xs.extend(r.report.mapping.iter().map(|[lw, _]| lw.ln()));
+        xs.sort_by(f64::total_cmp);
+        let mut last = 0.0;
+        for x in xs {
+            let ld = check_ceiling_at(&r, human, x.exp(), ld_range)?;
+            prop_assert!(ld >= last, "not monotonic at Lw {}", x.exp());
+            last = ld;
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: cases(12), failure_persistence: None, ..ProptestConfig::default() })]
 

@@ -4,7 +4,7 @@
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
 use vismatch_io::{OutputFormat, PngCompression};
-use vismatch_pipeline::{Compat, Config, Contrast, Effect, Projection};
+use vismatch_pipeline::{CeilingRule, Compat, Config, Contrast, Effect, Projection};
 
 /// Contrast ceiling names on the command line.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -45,6 +45,17 @@ pub(crate) enum CompatArg {
     Paper,
     /// pcond's constants and rules.
     Pcond,
+}
+
+/// How strictly the mapping keeps under its contrast ceiling.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum CeilingRuleArg {
+    /// At every world luminance: the trimmed curve rebuilt under the ceiling, and a scene that
+    /// fits the display mapped by the curve that keeps every level's JND count.
+    Strict,
+    /// As the paper publishes it (and pcond runs it): trimming stops at its tolerance, and a
+    /// scene that fits the display gets Ward's factor.
+    Paper,
 }
 
 /// How hard the PNG writer compresses (same pixels, different size and time).
@@ -156,6 +167,11 @@ pub(crate) struct LowArgs {
     /// fraction of the samples (the paper's 0.025).
     #[arg(long, value_name = "FRACTION", default_value_t = 0.025)]
     pub(crate) tolerance: f64,
+    /// How strictly the mapping keeps under its ceiling: strict (at every level; the default)
+    /// or paper (the published stopping rule and Ward's factor; the default with --compat
+    /// pcond).
+    #[arg(long, value_enum, value_name = "RULE")]
+    pub(crate) ceiling_rule: Option<CeilingRuleArg>,
     /// Spacing of the foveal (adaptation) samples in degrees: the paper's 1, or finer for
     /// accuracy (0.5, 0.25; the veil's cost grows with the square of the sample count).
     #[arg(long, value_name = "DEG", default_value_t = 1.0)]
@@ -223,6 +239,10 @@ impl LowArgs {
             luminance_scale: self.luminance_scale,
             bins: self.bins,
             tolerance: self.tolerance,
+            ceiling_rule: self.ceiling_rule.map(|r| match r {
+                CeilingRuleArg::Strict => CeilingRule::Strict,
+                CeilingRuleArg::Paper => CeilingRule::Paper,
+            }),
             fovea_deg: self.fovea_deg,
             veil: self.veil.effect(),
             veil_exact: self.veil_exact,

@@ -53,6 +53,32 @@ pub enum Effect {
     Off,
 }
 
+/// How strictly the mapping keeps under its contrast ceiling.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CeilingRule {
+    /// The ceiling holds at every world luminance: the trimmed curve is rebuilt under it
+    /// (`vismatch_histogram::FinalStep::Enforce`), and a scene that fits the display under the
+    /// human ceiling gets the curve that keeps every level's JND count
+    /// (`vismatch_histogram::JndPreserving`) instead of Ward's factor, which matches visibility
+    /// at the log-average only. The paper mode's default.
+    Strict,
+    /// The algorithm as published (and as pcond runs it): trimming stops at its tolerance, so the
+    /// curve may run a few percent above the ceiling, and the fallback is Ward's factor. The
+    /// pcond mode's default.
+    Paper,
+}
+
+impl CeilingRule {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Strict => "strict",
+            Self::Paper => "paper",
+        }
+    }
+}
+
 /// Fixation points that share the histogram with the foveal samples (pcond `-i frac`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fixations {
@@ -96,6 +122,9 @@ pub struct Config {
     pub bins: usize,
     /// Convergence tolerance of the trimming iteration (paper and pcond: 2.5%).
     pub tolerance: f64,
+    /// How strictly the mapping keeps under its ceiling; `None`: the mode's default
+    /// ([`CeilingRule::Strict`] in the paper mode, [`CeilingRule::Paper`] in the pcond mode).
+    pub ceiling_rule: Option<CeilingRule>,
     /// Veiling glare (§5.1, eq 9-12).
     pub veil: Effect,
     /// Veil weights: the exact cos θ/θ² instead of the paper's eq 10
@@ -152,6 +181,7 @@ impl Default for Config {
             fovea_deg: 1.0,
             bins: 100,
             tolerance: 0.025,
+            ceiling_rule: None,
             veil: Effect::Auto,
             veil_exact: false,
             veil_opening: None,

@@ -56,7 +56,9 @@ mod run;
 mod timing;
 mod veil;
 
-pub use config::{Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING};
+pub use config::{
+    CeilingRule, Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING,
+};
 pub use error::PipelineError;
 pub use map_pass::{map_picture, Pending};
 pub use mapping::{Mapping, OperatorKind};

@@ -46,6 +46,8 @@ pub struct Table {
     base: u32,
     entries: Vec<f32>,
     k: f64,
+    /// v below `lo` and at or above `hi`.
+    ends: (f32, f32),
 }
 
 impl PixelScale {
@@ -59,7 +61,18 @@ impl PixelScale {
             Mapping::Histogram(c) if !exact => {
                 let (lo, hi) = (c.bw_min().exp(), c.bw_max().exp());
                 let v = |lw: f64| mapping.display_value(lw, ld.0, ld.1).max(0.0);
-                match Table::new(v, lo, hi, k) {
+                // Below the histogram's floor the curve gives Ldmin (black), above its top Ldmax.
+                match Table::new(v, lo, hi, k, (0.0, 1.0)) {
+                    Some(t) => PixelScale::Table(t),
+                    None => PixelScale::Exact { mapping: mapping.clone(), ld, k },
+                }
+            }
+            Mapping::Jnd(c) if !exact => {
+                let [lo, hi] = c.world_range();
+                let v = |lw: f64| mapping.display_value(lw, ld.0, ld.1).max(0.0);
+                // The curve is flat beyond its world range: its end values.
+                let ends = (to_f32(v(lo)), to_f32(v(hi)));
+                match Table::new(v, lo, hi, k, ends) {
                     Some(t) => PixelScale::Table(t),
                     None => PixelScale::Exact { mapping: mapping.clone(), ld, k },
                 }
@@ -104,7 +117,7 @@ fn exact_multiplier(mapping: &Mapping, ld: (f64, f64), k: f64, lw: f64) -> f64 {
 impl Table {
     /// Tabulates `f` over [lo, hi] (cd/m²); `None` when the range is not a finite positive
     /// interval of normal f32 values.
-    fn new(f: impl Fn(f64) -> f64, lo: f64, hi: f64, k: f64) -> Option<Self> {
+    fn new(f: impl Fn(f64) -> f64, lo: f64, hi: f64, k: f64, ends: (f32, f32)) -> Option<Self> {
         let (lo32, hi32) = (to_f32(lo), to_f32(hi));
         if !(lo32.is_normal() && hi32.is_normal() && lo32 > 0.0 && hi32 > lo32) {
             return None;
@@ -113,19 +126,18 @@ impl Table {
         let last = (hi32.to_bits() >> SHIFT) + 1;
         let entries =
             (base..=last).map(|key| to_f32(f(f64::from(f32::from_bits(key << SHIFT))))).collect();
-        Some(Self { lo: lo32, hi: hi32, base, entries, k })
+        Some(Self { lo: lo32, hi: hi32, base, entries, k, ends })
     }
 
-    /// The display-relative value v of luminance `l` (0 below the table, 1 above it).
+    /// The display-relative value v of luminance `l` (the table's end values beyond it; NaN
+    /// takes the lower).
     #[inline(always)]
     fn value(&self, l: f32) -> f32 {
-        // Below the histogram's floor the curve gives Ldmin: black. NaN lands here too.
         if l.is_nan() || l < self.lo {
-            return 0.0;
+            return self.ends.0;
         }
-        // Above its top it gives Ldmax.
         if l >= self.hi {
-            return 1.0;
+            return self.ends.1;
         }
         let bits = l.to_bits();
         let i = ((bits >> SHIFT) - self.base) as usize;
@@ -153,7 +165,7 @@ mod tests {
 
     /// Max relative error of the table of `f` over [lo, hi], and whether it is monotonic.
     fn check(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, bool) {
-        let t = Table::new(&f, lo, hi, 1.0).expect("table");
+        let t = Table::new(&f, lo, hi, 1.0, (0.0, 1.0)).expect("table");
         let (mut worst, mut last, mut monotonic) = (0.0f64, 0.0f32, true);
         let mut l = lo * 1.001;
         while l < hi {
@@ -172,7 +184,7 @@ mod tests {
         // A compressive power law like a tone curve: v(L) = (L/1e5)^0.3 from 1e-3 to 1e5.
         let (worst, monotonic) = check(|l| (l / 1e5).powf(0.3), 1e-3, 1e5);
         assert!(worst < 2e-5 && monotonic, "worst relative error {worst}, monotonic {monotonic}");
-        let t = Table::new(|l| (l / 1e5).powf(0.3), 1e-3, 1e5, 1.0).expect("table");
+        let t = Table::new(|l| (l / 1e5).powf(0.3), 1e-3, 1e5, 1.0, (0.0, 1.0)).expect("table");
         assert_eq!(t.get(1e-4), 0.0, "below the floor: black");
         assert_eq!(t.get(f32::NAN), 0.0, "NaN: black");
         assert!((t.get(1e6) - 1e-6).abs() < 1e-12, "above the top: v = 1, m = k / L");

@@ -7,13 +7,14 @@ use crate::config::{Config, Contrast};
 use crate::counting::{build_histogram, Counted};
 use crate::error::PipelineError;
 use crate::plan::Plan;
+use crate::rules::Fallback;
 use crate::rules::Rules;
 use crate::timing::ms_since;
 use serde::Serialize;
 use std::time::Instant;
 use vismatch_histogram::{
-    self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, LinearOperator, LogHistogram,
-    ToneCurve,
+    self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, JndPreserving, LinearOperator,
+    LogHistogram, ToneCurve,
 };
 
 /// The world-to-display luminance mapping that was chosen.
@@ -23,6 +24,9 @@ pub enum Mapping {
     Histogram(ToneCurve),
     /// The linear operator (DESIGN §1.11).
     Linear(LinearOperator),
+    /// The curve that keeps every level's JND count, for a scene that needs no compression
+    /// under the human ceiling ([`crate::rules::Fallback::JndPreserving`]).
+    Jnd(Box<JndPreserving>),
     /// Nothing in the picture is above the visibility floor.
     Black,
 }
@@ -33,6 +37,7 @@ impl Mapping {
         match self {
             Mapping::Histogram(c) => c.display_luminance(lw),
             Mapping::Linear(l) => l.display_luminance(lw),
+            Mapping::Jnd(c) => c.display_luminance(lw),
             Mapping::Black => 0.0,
         }
     }
@@ -43,9 +48,33 @@ impl Mapping {
         match self {
             // pcond's display model: the black level Ldmin adds to every value.
             Mapping::Histogram(c) => (c.display_luminance(lw) - ld_min) / (ld_max - ld_min),
+            // The same display model: the curve's Ld is what the display shows, black level
+            // included, so the ceiling it keeps is the one the viewer sees.
+            Mapping::Jnd(c) => (c.display_luminance(lw) - ld_min) / (ld_max - ld_min),
             // pcond's linear operator scales without offset or clamp; the
             // display encoding clips what does not fit.
             Mapping::Linear(l) => l.display_luminance_unclamped(lw) / ld_max,
+            Mapping::Black => 0.0,
+        }
+    }
+
+    /// dLd/dLw at `lw` cd/m² of [`Mapping::display_luminance`] (0 where it is clamped, outside
+    /// its range, and for non-finite or non-positive `lw`): what the ceilings bound.
+    pub fn slope(&self, lw: f64) -> f64 {
+        if !(lw > 0.0 && lw.is_finite()) {
+            return 0.0;
+        }
+        match self {
+            Mapping::Histogram(c) => c.slope(lw),
+            Mapping::Jnd(c) => c.slope(lw),
+            Mapping::Linear(l) => {
+                let (d, ld) = (l.display(), l.scale() * lw);
+                if ld > d.ld_min() && ld < d.ld_max() {
+                    l.scale()
+                } else {
+                    0.0
+                }
+            }
             Mapping::Black => 0.0,
         }
     }
@@ -55,6 +84,7 @@ impl Mapping {
         match self {
             Mapping::Histogram(_) => OperatorKind::Histogram,
             Mapping::Linear(_) => OperatorKind::Linear,
+            Mapping::Jnd(_) => OperatorKind::Jnd,
             Mapping::Black => OperatorKind::Black,
         }
     }
@@ -79,6 +109,8 @@ pub enum OperatorKind {
     Histogram,
     /// The linear operator.
     Linear,
+    /// The JND-preserving curve ([`Mapping::Jnd`]).
+    Jnd,
     /// Nothing visible: an all-black picture (under pcond's rules also one entirely above its
     /// 10⁷ cd/m² top).
     Black,
@@ -90,18 +122,26 @@ impl OperatorKind {
         match self {
             Self::Histogram => "histogram",
             Self::Linear => "linear",
+            Self::Jnd => "jnd",
             Self::Black => "black",
         }
     }
 }
+
+/// The world luminances the JND-preserving fallback is built over, cd/m² (widened to hold the
+/// histogram's): from far below the eye's absolute threshold (where ΔLt is constant, so the
+/// curve is flat to f32 precision) to far above any display white it could reach. Pixels
+/// outside it keep the curve's end values.
+pub const JND_WORLD_RANGE: [f64; 2] = [1e-9, 1e10];
 
 /// What [`choose`] chose, with its facts and its reason.
 #[derive(Clone, Debug)]
 pub struct MappingChoice {
     /// The mapping.
     pub mapping: Mapping,
-    /// True when the linear operator replaced the histogram adjustment because the scene fits
-    /// the display or needed no compression.
+    /// True when a fallback (the linear operator, or under the human ceiling the JND-preserving
+    /// curve) replaced the histogram adjustment because the scene fits the display or needed no
+    /// compression.
     pub linear_fallback: bool,
     /// Trimming passes of the histogram adjustment (0 if none ran).
     pub iterations: usize,
@@ -127,6 +167,7 @@ pub fn choose(
         Contrast::Linear => Ceiling::Linear,
         Contrast::None => Ceiling::None,
     };
+    let (lw_lo, lw_hi) = (histogram.bw_min().exp(), histogram.bw_max().exp());
     let linear = |decision: String,
                   linear_fallback: bool,
                   iterations: usize|
@@ -140,24 +181,41 @@ pub fn choose(
         };
         Ok(MappingChoice { mapping: Mapping::Linear(op), linear_fallback, iterations, decision })
     };
-    let (lw_lo, lw_hi) = (histogram.bw_min().exp(), histogram.bw_max().exp());
+    // The fallback of a scene that needs no compression: under the human ceiling and the strict
+    // rule, the curve that keeps every level's JND count instead of Ward's factor.
+    let fallback = |decision: String, iterations: usize| -> Result<MappingChoice, PipelineError> {
+        if !(config.contrast == Contrast::Human && rules.fallback == Fallback::JndPreserving) {
+            return linear(decision + ": linear operator", true, iterations);
+        }
+        let range = [JND_WORLD_RANGE[0].min(lw_lo), JND_WORLD_RANGE[1].max(lw_hi)];
+        let curve = JndPreserving::new(log_average, range, &display, &ratio)?;
+        let decision = decision
+            + ": the curve that keeps every level's JND count (dLd/ΔLt(Ld) = dLw/ΔLt(Lw)), \
+               anchored where Ward's factor maps the log-average";
+        Ok(MappingChoice {
+            mapping: Mapping::Jnd(Box::new(curve)),
+            linear_fallback: true,
+            iterations,
+            decision,
+        })
+    };
     if config.linear || config.exposure_ev.is_some() {
         return linear("linear operator requested".to_string(), false, 0);
     }
     if histogram.fits_display(&display) {
         let why = format!(
-            "scene range {lw_lo:.3e}..{lw_hi:.3e} cd/m² ({:.1}:1) fits the display's {:.0}:1: \
-             linear operator",
+            "scene range {lw_lo:.3e}..{lw_hi:.3e} cd/m² ({:.1}:1) fits the display's {:.0}:1",
             lw_hi / lw_lo,
             config.display_range
         );
-        return linear(why, true, 0);
+        return fallback(why, 0);
     }
     let aopts = AdjustOptions {
         ceiling,
         tolerance: config.tolerance,
         stop_rule: rules.stop_rule,
         final_cumulative: rules.final_cumulative,
+        final_step: rules.final_step,
         ..AdjustOptions::paper(ceiling)
     };
     match hist::adjust(histogram, &display, &aopts)? {
@@ -172,14 +230,13 @@ pub fn choose(
                 100.0 * trimmed_fraction
             ),
         }),
-        Adjustment::NoCompressionNeeded { iterations } => linear(
+        Adjustment::NoCompressionNeeded { iterations } => fallback(
             format!(
                 "the {} ceiling trimmed the histogram below {:.1}% of its total after \
-                 {iterations} iterations: no compression needed, linear operator",
+                 {iterations} iterations: no compression needed",
                 config.contrast.name(),
                 100.0 * config.tolerance
             ),
-            true,
             iterations,
         ),
     }

@@ -5,12 +5,12 @@
 //! for [`Compat`] and the accuracy knobs of [`Config`], and the stages read these values. No
 //! other module looks at the compatibility mode.
 
-use crate::config::{Compat, Config, DEFAULT_VEIL_OPENING};
+use crate::config::{CeilingRule, Compat, Config, DEFAULT_VEIL_OPENING};
 use crate::fovea::{FoveaFilter, FoveaRule};
 use vismatch_acuity::LevelRule;
 use vismatch_color::{Mesopic, ScotopicModel};
 use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
-use vismatch_histogram::{FinalCumulative, HistogramSpec, StopRule};
+use vismatch_histogram::{FinalCumulative, FinalStep, HistogramSpec, StopRule};
 use vismatch_tvi::ThresholdModel;
 
 /// How `auto` decides the three human-vision effects.
@@ -22,6 +22,18 @@ pub enum Decider {
     /// By pcond's `check2do` rules, all three from the histogram before the veil
     /// ([`crate::pcond_rules`]).
     PcondRules,
+}
+
+/// What maps a scene that needs no compression under the human ceiling.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// The curve that keeps the JND count between any two levels, anchored where Ward's factor
+    /// anchors the log-average (`vismatch_histogram::JndPreserving`): under the ceiling at
+    /// every level.
+    JndPreserving,
+    /// Ward's (1994) factor ΔLt(Ld,mid)/ΔLt(Lw,avg): visibility matched at the log-average
+    /// only (the paper and pcond).
+    WardFactor,
 }
 
 /// The rules of one run: what each stage does where the paper and pcond differ.
@@ -41,6 +53,13 @@ pub struct Rules {
     pub stop_rule: StopRule,
     /// Which histogram the final curve is built from.
     pub final_cumulative: FinalCumulative,
+    /// How strictly the mapping keeps under its ceiling.
+    pub ceiling_rule: CeilingRule,
+    /// What follows the trimming loop ([`CeilingRule::Strict`]: the curve rebuilt under the
+    /// ceiling at every world luminance).
+    pub final_step: FinalStep,
+    /// What maps a scene that needs no compression under the human ceiling.
+    pub fallback: Fallback,
     /// The threshold-versus-intensity model of the human ceiling (eq 7) and Ward's factor.
     pub threshold: &'static dyn ThresholdModel,
     /// The veil's constants and weight (eq 9-12).
@@ -88,6 +107,14 @@ impl Rules {
             Some(_) => VeilSum::Direct,
             None => default,
         };
+        let strict = |default: CeilingRule| {
+            let rule = config.ceiling_rule.unwrap_or(default);
+            match rule {
+                CeilingRule::Strict => (rule, FinalStep::Enforce, Fallback::JndPreserving),
+                CeilingRule::Paper => (rule, FinalStep::None, Fallback::WardFactor),
+            }
+        };
+        let (paper_rule, pcond_rule) = (strict(CeilingRule::Strict), strict(CeilingRule::Paper));
         Ok(match config.compat {
             Compat::Paper => Rules {
                 compat: Compat::Paper,
@@ -100,6 +127,9 @@ impl Rules {
                 // does on the dimmed office).
                 stop_rule: StopRule::OriginalTotal,
                 final_cumulative: FinalCumulative::Trimmed,
+                ceiling_rule: paper_rule.0,
+                final_step: paper_rule.1,
+                fallback: paper_rule.2,
                 threshold: &vismatch_tvi::Ferwerda1996,
                 veil: VeilParams { weight: veil_weight, ..VeilParams::PAPER },
                 veil_sum: veil_sum(VeilSum::Tree { opening: DEFAULT_VEIL_OPENING }),
@@ -121,6 +151,9 @@ impl Rules {
                 // pass (its `mkcumf` runs at the top of the loop).
                 stop_rule: StopRule::CurrentTotal,
                 final_cumulative: FinalCumulative::BeforeLastPass,
+                ceiling_rule: pcond_rule.0,
+                final_step: pcond_rule.1,
+                fallback: pcond_rule.2,
                 // Table 1 with pcond's own constants (`htcontrs`), so `pcond -s` is reproduced to the
                 // last digit.
                 threshold: &vismatch_tvi::PcondThreshold,

@@ -9,6 +9,7 @@ use crate::counting::Counted;
 use crate::decision::EffectsPlan;
 use crate::error::PipelineError;
 use crate::fovea::{pixels_per_degree, FovealImage};
+use crate::mapping::Mapping;
 use crate::picture::Picture;
 use crate::plan::{Plan, Target};
 use crate::report::{ContrastReport, Report, Timings};
@@ -29,6 +30,8 @@ pub struct Rendered {
     pub primaries: Primaries,
     /// The view used (for output headers).
     pub view: View,
+    /// The world-to-display luminance mapping the picture was mapped with.
+    pub mapping: Mapping,
     /// What happened.
     pub report: Report,
 }
@@ -56,7 +59,9 @@ pub fn run(
         let (pixels, map_ms) =
             map_pass::stage(picture, e.plan, &m.choice.mapping, config.map_exact)?;
         let (primaries, view) = (e.plan.output.primaries, e.plan.view.clone());
-        Ok(Rendered { pixels, primaries, view, report: assemble(e, config, m, written, map_ms) })
+        let mapping = m.choice.mapping.clone();
+        let report = assemble(e, config, m, written, map_ms);
+        Ok(Rendered { pixels, primaries, view, mapping, report })
     })
 }
 
