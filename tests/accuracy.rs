@@ -1,4 +1,4 @@
-//! The accuracy knobs (issue 7) from the command line: each accepts only meaningful values,
+//! The accuracy knobs from the command line: each accepts only meaningful values,
 //! and the fast default stays visually identical to the slow reference.
 
 use crate::util::*;
@@ -44,8 +44,8 @@ fn grouped_veil_sum_matches_every_pair_to_one_code_value() {
     let (direct, grouped) = (run("0"), run(&DEFAULT_VEIL_OPENING.to_string()));
     assert_eq!(direct.len(), grouped.len(), "same size");
     let worst = direct.iter().zip(&grouped).map(|(a, b)| a.abs_diff(*b)).max().unwrap_or(0);
-    // The visibility contract of `auto` (issue 5) is at most 1 code value on 99.9% of the
-    // values and 2 anywhere; the grouped sum keeps to 1 everywhere.
+    // The visibility contract of `auto` (docs/auto-effects.md) is at most 1 code value on
+    // 99.9% of the values and 2 anywhere; the grouped sum keeps to 1 everywhere.
     assert!(worst <= 1, "largest difference {worst} code values");
 }
 

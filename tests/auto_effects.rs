@@ -1,5 +1,6 @@
-//! Issue 5 (r5): `auto` simulates only the effects a scene calls for, decided by the change each
-//! would make to the 8-bit sRGB output. The contract, on the PNG path itself:
+//! `auto` simulates only the effects a scene calls for, decided by the change each would make to
+//! the 8-bit sRGB output. The contract the `r5_` tests guard (named, as ripgrep names its
+//! regression tests, after the issue that set it), on the PNG path itself:
 //!
 //! - wherever `auto` skips an effect, forcing it on (the other effects as `auto` decided them)
 //!   changes the output by at most 1 code value on 99.9% of the pixels and 2 anywhere;

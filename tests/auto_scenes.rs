@@ -1,4 +1,4 @@
-//! The synthetic scenes of issue 5 (auto effects), in absolute cd/m², shared by the tests
+//! The synthetic scenes of the `auto` effects, in absolute cd/m², shared by the tests
 //! (`tests/auto_effects.rs`) and the table of `docs/auto-effects.md`
 //! (`examples/auto_effects.rs`, which includes this file by path).
 

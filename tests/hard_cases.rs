@@ -117,7 +117,7 @@ fn a_picture_smaller_than_one_foveal_sample_is_mapped_linearly() {
     // Half a degree across: every foveal sample averages the 10/1000 cd/m² checker to the same
     // adaptation level, so the scene "fits" and the linear operator keeps the checker's 100:1.
     // The mapping alone: at 0.002° a pixel the eye resolves none of the checker, so `auto`
-    // blurs it away (issue 5's analysis), which is right but not what this case is about.
+    // blurs it away (the `auto` analysis), which is right but not what this case is about.
     let config = Config {
         fov: Some((0.5, Some(0.375))),
         veil: Effect::Off,

@@ -1,5 +1,5 @@
-//! Issue 12: no crate of the workspace has an import cycle among its top-level modules, so no
-//! module reaches back into the one that orchestrates it.
+//! No crate of the workspace has an import cycle among its top-level modules, so no module
+//! reaches back into the one that orchestrates it.
 //!
 //! A module's references are its non-test `use crate::…` trees (nested groups included),
 //! `crate::Y::…` paths anywhere (macro arguments too) and `super::` paths that climb back to the
@@ -477,7 +477,7 @@ fn no_crate_has_an_import_cycle_among_its_modules() {
     }
     assert!(
         report.is_empty(),
-        "modules that import each other in a cycle (issue 12); \
+        "modules that import each other in a cycle; \
          move what both need below them, or pass it in:\n{report}"
     );
 }

@@ -1,7 +1,7 @@
 //! Golden outputs: a hash of every file the `vismatch` binary writes for the test corpus and
 //! the rendered scenes, against the table `tests/data/golden/hashes.tsv` recorded from main.
 //!
-//! Issue 12 (a refactor of the pipeline crate) must leave every output byte-identical; this
+//! A change not meant to change outputs must leave every output byte-identical; this
 //! test is how that is shown. It runs the binary over every picture of tests/data/valid/ with
 //! the main CLI's option sets ([`CORPUS_SETS`]), and, when RADIANCE is found, over every scene
 //! of tests/scenes with the conformance [`OPTION_SETS`] through `vismatch pcond` and with
@@ -15,10 +15,9 @@
 //! hash, the rest of the header and all the pixels are in, so the hash is the same on any
 //! machine, checkout and thread count.
 //!
-//! The runs go in parallel. Measured (test profile, 2 cores shared with other builds, load
-//! 6–20): 353 runs, about 90 s of CPU, 80–155 s of wall time, plus 13 s for render.sh to find
-//! the cached scenes. A third of the CPU is pcond's every-pair veil on the 180° fisheyes
-//! (`--compat pcond`, `pcond -h`, `-v`: 5–6 s each).
+//! The runs go in parallel; a third of their CPU time is pcond's every-pair veil on the 180°
+//! fisheyes (`--compat pcond`, `pcond -h`, `-v`). The test prints its own run time;
+//! docs/pcond-compat.md, "Design notes", has a measured one.
 //!
 //! With `REGENERATE=1` the table is rewritten instead of compared. Do that only when a change
 //! is *meant* to change outputs, with `tests/scenes/record-golden.sh` (which finds RADIANCE,
@@ -55,8 +54,7 @@ const CORPUS_SETS: [(&str, &str); 15] = [
     ("--linear", "out.png"),
     ("--veil-exact --veil-opening 0", "out.png"),
     ("--map-exact", "out.png"),
-    // The exact blur is quick on every corpus picture: 0.4 s at most (the 512×384 render),
-    // test profile.
+    // The exact blur, affordable here because every corpus picture is small (512×384 at most).
     ("--acuity-exact --acuity on", "out.png"),
 ];
 

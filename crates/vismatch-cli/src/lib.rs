@@ -134,9 +134,9 @@ fn check_output_dir(path: &Path) -> Result<(), Failure> {
         return Err(Failure::Output(format!("{}: cannot write: is a directory", path.display())));
     }
     // A directory that exists but takes no new file (read-only, /proc, no permission) must
-    // fail here, before any work and before another output is replaced (regression: issue 6,
-    // `--json /proc/r.json` failed only after the picture had been written). Devices and pipes
-    // are written in place, so only their own openability matters.
+    // fail here, before any work and before another output is replaced: `--json /proc/r.json`
+    // is an output error before the picture is written, not after. Devices and pipes are
+    // written in place, so only their own openability matters.
     let in_place = std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
     if !in_place {
         tempfile::Builder::new().prefix(".vismatch-").tempfile_in(dir).map_err(|e| {

@@ -17,8 +17,9 @@ use crate::{GlareError, VeilParams, VeilWeight};
 
 /// Blocks within this many block steps of the receiver's own (in both directions) are summed
 /// sample by sample: with 2, a far block's nearest member is at least 2 block sides away, 2.8
-/// times the block's half-diagonal. (1 was faster but 11% off on a 40×30 grid; 3 was within
-/// 0.8% but slower than the exact sum on a 42×31 grid.)
+/// times the block's half-diagonal. With 1 the far blocks are too close for their one-term
+/// grouping to stay within [`ESTIMATE_ERROR`]; with 3 the near field costs more than the exact
+/// sum on small grids (docs/auto-effects.md, "Design notes").
 pub const NEAR_BLOCKS: usize = 2;
 
 /// The largest relative error of [`veil_estimate`] against [`crate::veil`] on the tests' grids
@@ -69,9 +70,10 @@ impl Blocks {
 
 /// An estimate of [`crate::veil`] on a `fw`×`fh` grid (row-major), within [`ESTIMATE_ERROR`]
 /// of it on the tests' grids, at a fraction of the cost: about n·(n/b² + 25b²) weights instead
-/// of n², b the block side ([`NEAR_BLOCKS`] = 2); measured in release builds, 57% of the exact
-/// sum's time on a 42×31 grid, 31% on 83×62, 15% on 180×180 (`time_against_the_exact_sum`). Same arguments, units and edge rules as
-/// [`crate::veil`]; the result does not depend on the number of threads.
+/// of n², b the block side ([`NEAR_BLOCKS`] = 2), so its share of the exact sum's time falls as
+/// the grid grows (`cargo run --release -p vismatch-glare --example veil_estimate_cost`; figures
+/// in docs/auto-effects.md). Same arguments, units and edge rules as [`crate::veil`]; the result
+/// does not depend on the number of threads.
 ///
 /// # Errors
 /// As [`crate::veil`], and [`GlareError::GridMismatch`] when `fw`·`fh` is not the number of
@@ -270,20 +272,5 @@ mod tests {
         let (dirs, cols) = grid(4, 4, None, 5);
         let e = veil_estimate(&dirs, &cols, 3, 4, &VeilParams::PAPER);
         assert!(matches!(e, Err(GlareError::GridMismatch { .. })), "grid must match: {e:?}");
-    }
-
-    #[test]
-    #[ignore = "a measurement: cargo test -p vismatch-glare --release -- --ignored time_against"]
-    fn time_against_the_exact_sum() {
-        for (fw, fh, fisheye) in [(42, 31, None), (83, 62, None), (180, 180, Some(180.0))] {
-            let (dirs, cols) = grid(fw, fh, fisheye, 6);
-            let p = VeilParams::PCOND;
-            let t = std::time::Instant::now();
-            let _ = veil(&dirs, &cols, &p).unwrap();
-            let exact = t.elapsed();
-            let t = std::time::Instant::now();
-            let _ = veil_estimate(&dirs, &cols, fw, fh, &p).unwrap();
-            eprintln!("{fw}x{fh}: exact {exact:?}, estimate {:?}", t.elapsed());
-        }
     }
 }

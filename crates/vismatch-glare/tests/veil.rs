@@ -3,7 +3,7 @@
 mod common;
 
 use common::{at, grid, noise, rel};
-use vismatch_glare::{adapt, veil, GlareError, VeilParams, VeilWeight};
+use vismatch_glare::{adapt, veil, veil_with, GlareError, VeilParams, VeilSum, VeilWeight};
 
 const EXACT: VeilParams = VeilParams::PAPER;
 const APPROX: VeilParams =
@@ -144,6 +144,18 @@ fn one_and_two_threads_give_identical_bits() {
     assert!(
         one.iter().flatten().zip(two.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits()),
         "bitwise"
+    );
+}
+
+#[test]
+fn the_plain_entry_point_is_the_direct_sum() {
+    let dirs = grid(40, 30, 1.5);
+    let colors: Vec<[f32; 3]> =
+        noise(dirs.len() * 3, 7).chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    assert_eq!(
+        veil(&dirs, &colors, &VeilParams::PAPER).expect("ok"),
+        veil_with(&dirs, &colors, &VeilParams::PAPER, VeilSum::Direct).expect("ok"),
+        "same"
     );
 }
 

@@ -38,7 +38,7 @@ pub enum FinalCumulative {
     BeforeLastPass,
 }
 
-/// What follows the trimming loop once its stopping rule holds (issue 20).
+/// What follows the trimming loop once its stopping rule holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FinalStep {
     /// The paper's and `pcond`'s: the curve of the last pass. Its ceilings were computed before

@@ -1,5 +1,5 @@
 //! [`FinalStep::Enforce`](crate::FinalStep::Enforce): the adjusted curve rebuilt so that its slope
-//! is under its ceiling at every world luminance (issue 20), not only at the bin centres of the
+//! is under its ceiling at every world luminance, not only at the bin centres of the
 //! last trimming pass.
 //!
 //! # The construction

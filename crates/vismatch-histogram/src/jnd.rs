@@ -1,4 +1,4 @@
-//! The JND-preserving mapping (issue 20): the human ceiling's fallback that matches visibility
+//! The JND-preserving mapping: the human ceiling's fallback that matches visibility
 //! at every level, not only at the log-average as Ward's factor does (DESIGN §1.11).
 //!
 //! # The curve

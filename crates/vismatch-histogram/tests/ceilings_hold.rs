@@ -1,4 +1,4 @@
-//! The ceilings hold strictly (issue 20, DESIGN §4 "Ceilings hold"): with
+//! The ceilings hold strictly (DESIGN §4 "Ceilings hold"): with
 //! `FinalStep::Enforce` the adjusted curve, and the `JndPreserving` fallback, never have a
 //! slope above their bound, dLd/dLw ≤ Ld/Lw (linear) or ≤ ΔLt(Ld)/ΔLt(Lw) (human, Table 1), at
 //! any probed world luminance, with no tolerance from convergence: only float rounding.

@@ -1,4 +1,4 @@
-//! The JND-preserving fallback (issue 20) against a slow, obviously correct reference, and
+//! The JND-preserving fallback against a slow, obviously correct reference, and
 //! against Ward's factor on the emergency-lit panel of the issue.
 
 use vismatch_histogram::{Ceiling, DisplayRange, HistogramError, JndPreserving, LinearOperator};

@@ -42,9 +42,9 @@ pub fn write_file_atomically(path: &Path, contents: &[u8]) -> Result<(), IoError
 /// system (and is atomic there). On any error it is removed and `target` is left untouched.
 ///
 /// A target that exists but is not a regular file (`/dev/null`, `/dev/stdout`, a FIFO) is
-/// written in place: renaming over it would replace the device with a file (as root, a
-/// `vismatch pcond in.hdr /dev/null` once turned this machine's `/dev/null` into a regular
-/// file that later commands read as their input).
+/// written in place: renaming over it would replace the device with a file (as root,
+/// `vismatch pcond in.hdr /dev/null` would turn `/dev/null` into a regular file that later
+/// commands read as their input).
 pub(crate) fn write_atomically<F>(target: &Path, write: F) -> Result<(), IoError>
 where
     F: FnOnce(&mut BufWriter<File>) -> Result<(), IoError>,

@@ -59,9 +59,8 @@ fn thresholds_8() -> &'static [f32] {
 }
 
 /// The 8-bit encoder's tables: the thresholds, and a bucket index over the f32 bit pattern so
-/// a code costs one table load and one compare instead of a binary search (which made the code
-/// conversion most of a PNG write: ~0.9 s single-threaded for a 4096×3072 picture, against
-/// ~0.05 s with the buckets).
+/// a code costs one table load and one compare instead of a binary search, which would make
+/// the code conversion most of a PNG write (docs/performance.md, "Design notes").
 struct Lut8 {
     /// The 255 thresholds, then +∞ so that `thresholds[255]` ends every refinement.
     thresholds: [f32; 256],

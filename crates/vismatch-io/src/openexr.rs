@@ -137,11 +137,10 @@ impl Storage {
 
 /// Writes one RGB layer of f32 samples, ZIP-compressed in blocks of 16 scanlines.
 ///
-/// ZIP is lossless, the OpenEXR library's own default, and readable everywhere. It is not
-/// fast: on a noisy 4096×3072 f32 picture (exr 1.74, miniz level 4) it wrote ~15× slower than
-/// no compression for a 6% smaller file, while PIZ gave 28% but decoded ~7× slower and RLE
-/// saved nothing; smooth or clamped regions (typical of tone-mapped output) deflate far
-/// better. Non-finite values become 0; negative values are kept.
+/// ZIP is lossless, the OpenEXR library's own default, and readable everywhere. It is slow to
+/// write and saves little on noise, but smooth or clamped regions (typical of tone-mapped
+/// output) deflate well; the other codecs either decode far slower (PIZ) or save nothing (RLE)
+/// (docs/performance.md, "Design notes"). Non-finite values become 0; negative values are kept.
 pub(crate) fn write_exr<W: Write + Seek>(
     w: W,
     pixels: ArrayView3<f32>,

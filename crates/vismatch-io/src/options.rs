@@ -51,19 +51,19 @@ impl OutputFormat {
 
 /// How hard the PNG writer compresses: a trade of write time against file size.
 ///
-/// The pixels are identical; only the DEFLATE effort differs. Measured on the 4096×3072
-/// tone-mapped office render, 8 bits, 2 cores (issue 7): `Fast` 5.23 MB; `Balanced` 4.49 MB
-/// (−14 %) in about 2.4× the write time; `Best` 3.98 MB (−24 %) in about 19×. `Fast` is the
-/// default because the write is then a fraction of the whole run, and a user who wants the
-/// smallest file can ask for it (or recompress with a PNG optimiser).
+/// The pixels are identical; only the DEFLATE effort differs: each step down the list gives a
+/// smaller file for several times the write time (sizes and times in docs/performance.md,
+/// "Design notes"). `Fast` is the default because the write is then a fraction of the whole
+/// run, and a user who wants the smallest file can ask for it (or recompress with a PNG
+/// optimiser).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum PngCompression {
     /// The `png` crate's fdeflate path with adaptive row filters: the fastest setting that still
     /// compresses well, an order of magnitude faster than zlib's default level.
     #[default]
     Fast,
-    /// zlib level 3 with adaptive filters: most of the gain of libpng's default level 6 (which
-    /// takes about 4× as long again for another 7 %).
+    /// zlib level 3 with adaptive filters: most of the gain of libpng's default level 6, in a
+    /// fraction of its time.
     Balanced,
     /// zlib level 9 with adaptive filters.
     Best,

@@ -13,9 +13,9 @@
 //!   without the veil interpolated from its neighbourhood (the least and the most of it), with
 //!   the tone curves of the veiled and unveiled adaptation histograms, and through each
 //!   cell's most saturated channel; the largest code change is the prediction. Skipping saves
-//!   the picture pass and everything it would change downstream. (Rigorous bounds on the veil
-//!   from a quadtree cost, on an 83×62 grid, half the exact sum at a 2× looser upper bound,
-//!   measured: not worth it, so the sum itself is what the analysis pays.)
+//!   the picture pass and everything it would change downstream. The sum itself is what the
+//!   analysis pays: bounds on the veil cheap enough to save time are too loose to decide
+//!   (docs/auto-effects.md, "What `auto` costs and saves").
 //! - **Acuity** (eq 15): the filter's own test first ([`vismatch_acuity::blur_sizes`]: is the
 //!   eye's acuity R(La) below the picture's Nyquist limit ppd/2 anywhere?). If it is, the blur
 //!   runs where it acts and its code change is measured; the result is kept when applied.

@@ -238,8 +238,7 @@ impl View {
     ///
     /// An explicit `fov` is taken as given, however narrow: pcond's rule is
     /// about views a picture's header may get wrong, not about what the
-    /// caller asked for (regression: issue 6, `--fov 0.5` was silently
-    /// replaced by 40°).
+    /// caller asked for (`--fov 0.5` is half a degree, never 40°).
     ///
     /// ```
     /// use vismatch_view::{Projection, View, ViewOptions};
@@ -528,7 +527,7 @@ mod tests {
 
     #[test]
     fn narrow_header_views_fall_back_but_an_explicit_fov_is_kept() {
-        // r6: pcond's 5° rule is for header views; `--fov 0.5` means half a degree.
+        // pcond's 5° rule is for header views; an explicit `--fov 0.5` means half a degree.
         let o = ViewOptions::parse("-vtv -vh 0.5 -vv 0.375").unwrap();
         assert_eq!(View::resolve(&o, None, None, 4, 3, 1.0), Ok(None), "header: pcond's 40°");
         let v = View::resolve(&o, None, Some((0.5, Some(0.375))), 4, 3, 1.0).unwrap().unwrap();

@@ -101,9 +101,9 @@ fn text_files_are_replaced_the_same_way() {
     assert_eq!(entries(dir.path()), ["map.txt"], "no temporary files left");
 }
 
-/// Regression: writing to a device must not replace it with a regular file
-/// (a `vismatch pcond in.hdr /dev/null` run as root once turned /dev/null into a
-/// file, which broke every later command that read from it).
+/// Writing to a device must not replace it with a regular file: run as root,
+/// `vismatch pcond in.hdr /dev/null` would otherwise turn /dev/null into a file
+/// and break every later command that reads from it.
 #[cfg(unix)]
 #[test]
 fn r_dev_null_stays_a_device() {

@@ -1,5 +1,5 @@
-//! Output bytes and decoded pixels do not depend on the number of threads (issue 7: the
-//! parallel encoders and decoders split the work in fixed chunks).
+//! Output bytes and decoded pixels do not depend on the number of threads (the parallel
+//! encoders and decoders split the work in fixed chunks).
 
 use std::path::Path;
 

@@ -1,11 +1,13 @@
 //! Timing and accuracy of the veil sums on large grids: a 180×180 angular fisheye (32 400
-//! samples, 1.05·10⁹ pairs) and a 360×180 equirectangular panorama (64 800 samples).
-//! `cargo test --release -p vismatch-glare --test timing -- --ignored --nocapture`
+//! samples, 1.05·10⁹ pairs) and a 360×180 equirectangular panorama (64 800 samples): the
+//! every-pair sum, then the grouped sum at openings 0.05 to 0.3 with its largest relative error.
+//!
+//! `cargo run --release -p vismatch-glare --example veil_sums`
 //! (criterion benches: `cargo bench --bench human`).
 
 use glam::DVec3;
 use std::time::Instant;
-use vismatch_glare::{veil, veil_with, VeilParams, VeilSum, VeilWeight};
+use vismatch_glare::{veil_with, VeilParams, VeilSum, VeilWeight};
 
 /// Angular fisheye, 180° across: radius in the image is the angle from the axis.
 fn fisheye(n: usize) -> Vec<Option<DVec3>> {
@@ -57,19 +59,16 @@ fn time(
             })
             .fold(0.0f32, f32::max)
     });
-    eprintln!(
+    println!(
         "{name} {sum:?}: {s:.3} s for {} samples on {} threads{}",
         dirs.len(),
         rayon::current_num_threads(),
         err.map_or(String::new(), |e| format!(", max relative error {e:.2e}"))
     );
-    assert!(lv.iter().flatten().all(|v| v.is_finite()), "finite");
     lv
 }
 
-#[test]
-#[ignore = "timing, run in release"]
-fn fisheye_and_panorama() {
+fn main() {
     for (name, dirs) in [("fisheye 180x180", fisheye(180)), ("equirect 360x180", panorama())] {
         let colors: Vec<[f32; 3]> = (0..dirs.len())
             .map(|k| if k % 997 == 3 { [1e5f32; 3] } else { [1.0 + (k % 13) as f32; 3] })
@@ -79,12 +78,4 @@ fn fisheye_and_panorama() {
             time(name, &dirs, &colors, VeilSum::Tree { opening }, Some(&exact));
         }
     }
-    // The plain entry point is the direct sum.
-    let dirs = fisheye(40);
-    let colors = vec![[1.0f32; 3]; dirs.len()];
-    assert_eq!(
-        veil(&dirs, &colors, &VeilParams::PAPER).expect("ok"),
-        veil_with(&dirs, &colors, &VeilParams::PAPER, VeilSum::Direct).expect("ok"),
-        "same"
-    );
 }

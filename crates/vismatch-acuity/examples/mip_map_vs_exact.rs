@@ -1,6 +1,8 @@
 //! Time and difference of the mip-map and the exact Gaussian on 512×384 and 1024×768 pictures
 //! of the same 16°×12° view (32 and 64 pixels/degree), wholly blurred at three adaptation
-//! levels. `cargo test --release -p vismatch-acuity --test timing -- --ignored --nocapture`
+//! levels; the figures of docs/accuracy-acuity.md, "Time and difference of the filters alone".
+//!
+//! `cargo run --release -p vismatch-acuity --example mip_map_vs_exact`
 //! (criterion benches: `cargo bench --bench human -- acuity-filter`).
 
 use ndarray::Array3;
@@ -31,10 +33,8 @@ fn run(p: &Array3<f32>, la: f64, ppd: f64, filter: AcuityFilter) -> (Array3<f32>
     (out, t.elapsed().as_secs_f64())
 }
 
-#[test]
-#[ignore = "timing, run in release"]
-fn mip_map_and_exact_gaussian() {
-    eprintln!("{} threads", rayon::current_num_threads());
+fn main() {
+    println!("{} threads", rayon::current_num_threads());
     for (w, h, ppd) in [(512, 384, 32.0), (1024, 768, 64.0)] {
         let p = picture(w, h);
         for la in [1e-2, 1e-3, 1e-4] {
@@ -48,7 +48,7 @@ fn mip_map_and_exact_gaussian() {
                 worst = worst.max(d);
             }
             let rms = (sum2 / mip.len() as f64).sqrt();
-            eprintln!(
+            println!(
                 "{w}x{h} La {la:e}: box {size:.2} px (sigma {:.2}); mip-map {:.1} ms, exact {:.1} ms \
                  ({:.0}x); relative difference RMS {rms:.4}, max {worst:.4}",
                 gaussian_sigma(size),
@@ -56,8 +56,6 @@ fn mip_map_and_exact_gaussian() {
                 t_exact * 1e3,
                 t_exact / t_mip,
             );
-            assert!(exact.iter().all(|v| v.is_finite()), "finite");
-            assert_ne!(exact, p, "blurred");
         }
     }
 }
