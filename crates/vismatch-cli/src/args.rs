@@ -61,11 +61,11 @@ pub(crate) enum CeilingRuleArg {
 /// How hard the PNG writer compresses (same pixels, different size and time).
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(crate) enum PngCompressionArg {
-    /// fdeflate with adaptive filters (5.2 MB for a 4096×3072 render).
+    /// fdeflate with adaptive filters: the fastest write.
     Fast,
-    /// zlib level 3: about 14% smaller, about 2.4 times the write time.
+    /// zlib level 3: smaller files for a few times the write time.
     Balanced,
-    /// zlib level 9: about 24% smaller, about 19 times the write time.
+    /// zlib level 9: the smallest files, for many times the write time.
     Best,
 }
 
@@ -149,8 +149,8 @@ pub(crate) struct LowArgs {
     /// Bits per channel for PNG (default 8) and TIFF (default 16).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
     pub(crate) depth: Option<String>,
-    /// PNG compression effort: fast (default), balanced (~14% smaller, ~2.4× the write
-    /// time) or best (~24% smaller, ~19×). The pixels are the same.
+    /// PNG compression effort: fast (default), balanced (smaller files, slower writes) or best
+    /// (smallest, slowest); the pixels are the same (sizes and times: docs/performance.md).
     #[arg(long, value_enum, default_value = "fast", value_name = "LEVEL")]
     pub(crate) png_compression: PngCompressionArg,
     /// Paper or pcond constants where they differ.

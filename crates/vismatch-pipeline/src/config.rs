@@ -234,8 +234,8 @@ impl Config {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let bad = |name, value: f64, range| Err(ConfigError::OutOfRange { name, value, range });
         // The floor is the histogram stage's (pcond's `-u` limit): below it Ldmin would leave
-        // the range where the display model means anything (regression: issue 6, a display max
-        // of 1e-300 passed here and failed later as an input error naming the picture).
+        // the range where the display model means anything. Checked here so that such a value
+        // is an argument error, not a later input error naming the picture.
         if !(self.display_max.is_finite()
             && self.display_max > vismatch_histogram::MIN_DISPLAY_MAX
             && self.display_max <= MAX_DISPLAY_MAX)
@@ -307,7 +307,7 @@ mod tests {
         assert!(c.validate().is_err(), "range 1 is no display");
         let c = Config { luminance_scale: Some(0.0), ..Config::default() };
         assert!(c.validate().is_err(), "zero scale");
-        // r6: a display max the histogram stage refuses is an argument error here, with its range.
+        // A display max the histogram stage refuses is an argument error here, with its range.
         for ld_max in [1e-6, 1e-300, 5e-324] {
             let c = Config { display_max: ld_max, ..Config::default() };
             let e = c.validate().expect_err("below the floor").to_string();
