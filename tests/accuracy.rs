@@ -84,13 +84,16 @@ fn exact_gaussian_acuity_matches_the_mip_map_within_the_measured_bound() {
     let dir = tempfile::tempdir().expect("dir");
     let view = Some("-vtv -vh 10 -vv 7.5");
     let input = write_hdr(dir.path(), "dark.hdr", &dark_texture(256, 192), view);
+    // The dim texture fits the display; the bounds below were measured with Ward's factor
+    // (`--ceiling-rule paper`), which shows it brightly enough for the filters to differ by many
+    // code values. The default JND curve shows it as faint as the eye sees it.
     let run = |acuity: &str, extra: &[&str], name: &str| {
         let out = dir.path().join(name);
         vismatch()
             .arg(&input)
             .arg("-o")
             .arg(&out)
-            .args(["--acuity", acuity])
+            .args(["--acuity", acuity, "--ceiling-rule", "paper"])
             .args(extra)
             .assert()
             .success();

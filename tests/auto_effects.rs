@@ -9,7 +9,10 @@
 //!
 //! The synthetic scenes are in absolute cd/m²: some sit just under a threshold, some are ones
 //! pcond's `check2do` rules get wrong (checked against `--compat pcond`, which decides by
-//! them). The rendered RADIANCE scenes of `tests/scenes` are checked too when
+//! them). Their expected decisions were set under the published mapping
+//! (`--ceiling-rule paper`: several of them fit the display, where Ward's factor and the
+//! default JND curve show a dark corner differently), so those are asserted under it; the
+//! contract itself is checked under the default rule as well. The rendered RADIANCE scenes of `tests/scenes` are checked too when
 //! `tests/scenes/render.sh` can provide them.
 
 use crate::auto_scenes::{self as scenes, Scene};
@@ -124,8 +127,12 @@ fn check(scene: Scene, expect: &Expect) {
     eprintln!("{}: {}", scene.name, scene.about);
     let input =
         write_hdr(d.path(), &format!("{}.hdr", scene.name), &scene.pixels, Some(scene.view));
-    check_scene(d.path(), &input, scene.name, expect, &[]);
+    check_scene(d.path(), &input, scene.name, expect, &PAPER_RULE);
+    check_scene(d.path(), &input, scene.name, &Expect::default(), &[]);
 }
+
+/// The mapping the synthetic scenes' expected decisions were set under (module docs).
+const PAPER_RULE: [&str; 2] = ["--ceiling-rule", "paper"];
 
 #[test]
 fn r5_veil_needed_under_pcond_range_and_grey_mesopic_scene() {
@@ -154,7 +161,7 @@ fn r5_veil_skipped_over_pcond_range_just_under_threshold() {
 #[test]
 fn r5_wide_views_decide_the_veil_from_the_estimate_when_they_can() {
     let d = tempfile::tempdir().unwrap();
-    let exact = ["--veil-opening", "0"];
+    let exact = ["--veil-opening", "0", "--ceiling-rule", "paper"];
     for (scene, estimated) in [(scenes::wide3(), true), (scenes::wide10(), false)] {
         let input =
             write_hdr(d.path(), &format!("{}.hdr", scene.name), &scene.pixels, Some(scene.view));
@@ -163,7 +170,8 @@ fn r5_wide_views_decide_the_veil_from_the_estimate_when_they_can() {
         assert_eq!(reason.contains("the estimated veil"), estimated, "{}: {reason}", scene.name);
         let expect = Expect { auto: [Some(false), None, None], ..Expect::default() };
         check_scene(d.path(), &input, scene.name, &expect, &exact);
-        check_scene(d.path(), &input, scene.name, &expect, &[]);
+        check_scene(d.path(), &input, scene.name, &expect, &PAPER_RULE);
+        check_scene(d.path(), &input, scene.name, &Expect::default(), &[]);
     }
 }
 

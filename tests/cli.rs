@@ -121,7 +121,8 @@ fn explain_prints_decisions() {
         .assert()
         .success()
         .stderr(predicate::str::contains("pcond's rule"))
-        .stderr(predicate::str::contains("linear operator"));
+        .stderr(predicate::str::contains("fits the display"))
+        .stderr(predicate::str::contains("keeps every level's JND count"));
 }
 
 #[test]

@@ -8,7 +8,7 @@ use crate::corpus::{data_dir, HOT_PIXELS};
 use ndarray::Array3;
 use vismatch::io::{read_picture, HdrPicture, Limits, PictureFormat, PictureInfo};
 use vismatch::pipeline::{
-    run, Config, Effect, OperatorKind, Projection, Rendered, RunOptions, Target,
+    run, CeilingRule, Config, Effect, OperatorKind, Projection, Rendered, RunOptions, Target,
 };
 
 /// A corpus picture from `tests/data/valid`.
@@ -41,9 +41,22 @@ fn no_veil() -> Config {
     Config { veil: Effect::Off, ..Config::default() }
 }
 
+/// The published algorithm, whose fallback is Ward's factor (`--ceiling-rule paper`).
+fn paper_rule(config: Config) -> Config {
+    Config { ceiling_rule: Some(CeilingRule::Paper), ..config }
+}
+
 /// Ward's linear scale for the human ceiling: ΔLt(√(Ldmin·Ldmax))/ΔLt(Lw) (DESIGN §1.11).
 fn ward_scale(lw: f64) -> f64 {
     vismatch::tvi::threshold(10.0) / vismatch::tvi::threshold(lw)
+}
+
+/// The display value of a uniform scene at `lw` under the default rule: the JND-preserving
+/// curve passes through Ward's display luminance at the log-average (the scene's own level)
+/// and shows it in the display model of the histogram curve, (Ld − Ldmin)/(Ldmax − Ldmin), on
+/// the default 1-100 cd/m² display.
+fn jnd_value(lw: f64) -> f64 {
+    ((ward_scale(lw) * lw).clamp(1.0, 100.0) - 1.0) / 99.0
 }
 
 #[test]
@@ -58,9 +71,14 @@ fn all_black_stays_black_and_says_so() {
 fn constant_field_is_uniform_at_wards_scale() {
     let p = load("constant.hdr");
     let lw = world(&p, 0, 0);
-    let r = map(p, &Config::default(), Target::Native);
+    let r = map(p.clone(), &paper_rule(Config::default()), Target::Native);
     assert!(r.report.contrast.linear_fallback, "a constant field fits any display");
     let want = ward_scale(lw) * lw / 100.0;
+    assert!(r.pixels.iter().all(|&x| (f64::from(x) - want).abs() < 1e-5 * want), "uniform {want}");
+    // The default maps it with the JND curve, through Ward's display luminance.
+    let r = map(p, &Config::default(), Target::Native);
+    assert_eq!(r.report.contrast.operator, OperatorKind::Jnd, "the JND-preserving fallback");
+    let want = jnd_value(lw);
     assert!(r.pixels.iter().all(|&x| (f64::from(x) - want).abs() < 1e-5 * want), "uniform {want}");
 }
 
@@ -70,7 +88,7 @@ fn one_pixel_and_three_by_two_pictures() {
     let lw = world(&p, 0, 0);
     let r = map(p, &Config::default(), Target::Native);
     assert_eq!((r.report.fovea.width, r.report.fovea.height), (2, 2), "at least 2×2 samples");
-    let want = ward_scale(lw) * lw / 100.0;
+    let want = jnd_value(lw);
     assert!((f64::from(v(&r, 0, 0)) - want).abs() < 1e-5 * want, "{} vs {want}", v(&r, 0, 0));
 
     // Six luminances over four decades: brighter in the world stays brighter on the display.
@@ -80,11 +98,17 @@ fn one_pixel_and_three_by_two_pictures() {
         .map(|(y, x)| (world(&p, y, x), (y, x)))
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let r = map(p, &Config::default(), Target::Native);
-    assert_eq!((r.report.fovea.width, r.report.fovea.height), (3, 2), "one sample a pixel");
-    for w in order.windows(2) {
-        let (a, b) = (v(&r, w[0].1 .0, w[0].1 .1), v(&r, w[1].1 .0, w[1].1 .1));
-        assert!(b > a, "{} cd/m² → {a}, {} cd/m² → {b}: order kept", w[0].0, w[1].0);
+    // Strictly brighter under Ward's factor; never darker under the default JND curve, which
+    // shows the darkest levels at the display's black (they hold fewer JNDs than the display
+    // has below its anchor).
+    for (config, strict) in [(paper_rule(Config::default()), true), (Config::default(), false)] {
+        let r = map(p.clone(), &config, Target::Native);
+        assert_eq!((r.report.fovea.width, r.report.fovea.height), (3, 2), "one sample a pixel");
+        for w in order.windows(2) {
+            let (a, b) = (v(&r, w[0].1 .0, w[0].1 .1), v(&r, w[1].1 .0, w[1].1 .1));
+            let kept = if strict { b > a } else { b >= a };
+            assert!(kept, "{} cd/m² → {a}, {} cd/m² → {b}: order kept", w[0].0, w[1].0);
+        }
     }
 }
 
@@ -118,13 +142,15 @@ fn a_picture_smaller_than_one_foveal_sample_is_mapped_linearly() {
     // adaptation level, so the scene "fits" and the linear operator keeps the checker's 100:1.
     // The mapping alone: at 0.002° a pixel the eye resolves none of the checker, so `auto`
     // blurs it away (the `auto` analysis), which is right but not what this case is about.
-    let config = Config {
+    // Under the published rule, Ward's factor keeps ratios; the default's JND curve keeps JND
+    // counts instead (docs/ceilings.md).
+    let config = paper_rule(Config {
         fov: Some((0.5, Some(0.375))),
         veil: Effect::Off,
         acuity: Effect::Off,
         color: Effect::Off,
         ..Config::default()
-    };
+    });
     let r = render("smaller-than-fovea.hdr", &config);
     assert_eq!((r.report.fovea.width, r.report.fovea.height), (2, 2), "the 2×2 minimum");
     assert_eq!(r.report.input.fov_deg, [0.5, 0.375], "the view asked for");
@@ -193,7 +219,7 @@ fn hot_pixels_are_white_and_glare_around_them() {
     assert!(near > 10.0 * far, "glare near the hot pixel: {near} vs {far}");
     // Without the veil three samples cannot steal the display: no compression is needed, and
     // the linear operator keeps the room's ±20% texture (1.2/0.8 = 1.5) everywhere.
-    let r = render("hot-pixels.hdr", &no_veil());
+    let r = render("hot-pixels.hdr", &paper_rule(no_veil()));
     assert!(r.report.contrast.linear_fallback, "three samples do not need compression");
     let ratio = v(&r, 40, 12) / v(&r, 40, 5);
     assert!((ratio / 1.5 - 1.0).abs() < 0.02, "room texture kept: {ratio}");
@@ -211,7 +237,7 @@ fn a_scene_that_fits_the_display_is_mapped_linearly() {
     let want = world(&p, 5, 31) / world(&p, 5, 0);
     // Without the veil, which `auto` applies here (it adds 8.7% to the adaptation next to the
     // bright end: 26 code values; pcond's 90:1 rule would skip it): the mapping alone.
-    let r = map(p, &no_veil(), Target::Native);
+    let r = map(p, &paper_rule(no_veil()), Target::Native);
     assert!(r.report.contrast.linear_fallback, "50:1 fits 100:1");
     let got = f64::from(v(&r, 5, 31) / v(&r, 5, 0));
     assert!((got / want - 1.0).abs() < 1e-4, "contrast kept exactly: {got} vs {want}");
@@ -230,7 +256,7 @@ fn a_scene_that_fits_the_display_is_mapped_linearly() {
 fn a_single_populated_bin_needs_no_compression() {
     let p = load("single-bin.hdr");
     let lw = world(&p, 0, 15);
-    let r = map(p, &no_veil(), Target::Native);
+    let r = map(p.clone(), &paper_rule(no_veil()), Target::Native);
     assert!(r.report.contrast.linear_fallback, "one bin: trimmed away, linear operator");
     assert_eq!(r.report.contrast.operator, OperatorKind::Linear, "linear");
     let want = ward_scale(lw) * lw / 100.0;
@@ -238,15 +264,22 @@ fn a_single_populated_bin_needs_no_compression() {
         assert_eq!(v(&r, y, 3), 0.0, "black stays black");
         assert!((f64::from(v(&r, y, 12)) - want).abs() < 1e-5 * want, "uniform at Ward's scale");
     }
+    // The default: the JND curve, through Ward's display luminance at the bright level.
+    let r = map(p, &no_veil(), Target::Native);
+    assert_eq!(r.report.contrast.operator, OperatorKind::Jnd, "the JND-preserving fallback");
+    let bright = f64::from(v(&r, 0, 12));
+    assert!(v(&r, 0, 3) < v(&r, 0, 12), "black below the bright level");
+    assert!(bright > 0.0 && bright <= 1.0, "on the display: {bright}");
 }
 
 #[test]
 fn a_scene_above_pcond_top_is_mapped_by_the_paper_and_black_under_pcond() {
-    // 10⁸ cd/m² everywhere fits any display: the paper's rules map it linearly, at Ward's scale.
+    // 10⁸ cd/m² everywhere fits any display: the paper's rules map it with the JND curve,
+    // through Ward's display luminance.
     let p = load("all-sun.hdr");
     let lw = world(&p, 0, 0);
     let r = map(p.clone(), &Config::default(), Target::Native);
-    let want = ward_scale(lw) * lw / 100.0;
+    let want = jnd_value(lw);
     assert!((f64::from(v(&r, 0, 0)) - want).abs() < 1e-5 * want, "{} vs {want}", v(&r, 0, 0));
     // pcond's histogram stops at LMAX = 10⁷ cd/m², so nothing is inside it: pcond shows a
     // near-black uniform picture (docs/robustness.md), and --compat pcond a black one.

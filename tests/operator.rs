@@ -5,7 +5,7 @@ use crate::util::*;
 use ndarray::Array3;
 use vismatch::io::{HdrPicture, PictureFormat, PictureInfo};
 use vismatch::pipeline::{
-    run, Config, Contrast, Effect, OperatorKind, Rendered, RunOptions, Target,
+    run, CeilingRule, Config, Contrast, Effect, OperatorKind, Rendered, RunOptions, Target,
 };
 
 fn info(view: Option<&str>) -> PictureInfo {
@@ -32,11 +32,18 @@ fn y(r: &Rendered, row: usize, col: usize) -> f32 {
 
 #[test]
 fn constant_field_uses_linear_operator_at_mid_display() {
-    let r = map(constant(40, 30, 50.0), &Config::default(), Target::Srgb);
+    let paper = Config { ceiling_rule: Some(CeilingRule::Paper), ..Config::default() };
+    let r = map(constant(40, 30, 50.0), &paper, Target::Srgb);
     assert!(r.report.contrast.linear_fallback, "a constant field fits any display");
     assert_eq!(r.report.contrast.operator, OperatorKind::Linear, "linear operator");
     // Human ceiling: Ward's factor ΔLt(√(Ldmin·Ldmax))/ΔLt(Lw) maps 50 cd/m² to
     // a display luminance; the output is uniform and strictly inside (0, 1).
+    let v = y(&r, 10, 10);
+    assert!(v > 0.0 && v < 1.0, "visible, not clipped: {v}");
+    assert!(r.pixels.iter().all(|&c| (c - r.pixels[[0, 0, 0]]).abs() < 1e-6), "uniform");
+    // The default (strict) rule maps it with the JND-preserving curve instead: uniform too.
+    let r = map(constant(40, 30, 50.0), &Config::default(), Target::Srgb);
+    assert_eq!(r.report.contrast.operator, OperatorKind::Jnd, "the JND-preserving fallback");
     let v = y(&r, 10, 10);
     assert!(v > 0.0 && v < 1.0, "visible, not clipped: {v}");
     assert!(r.pixels.iter().all(|&c| (c - r.pixels[[0, 0, 0]]).abs() < 1e-6), "uniform");

@@ -13,8 +13,8 @@ use crate::timing::ms_since;
 use serde::Serialize;
 use std::time::Instant;
 use vismatch_histogram::{
-    self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, JndPreserving, LinearOperator,
-    LogHistogram, ToneCurve,
+    self as hist, AdjustOptions, Adjustment, Ceiling, DisplayRange, FinalStep, JndPreserving,
+    LinearOperator, LogHistogram, ToneCurve,
 };
 
 /// The world-to-display luminance mapping that was chosen.
@@ -231,12 +231,21 @@ pub fn choose(
             ),
         }),
         Adjustment::NoCompressionNeeded { iterations } => fallback(
-            format!(
-                "the {} ceiling trimmed the histogram below {:.1}% of its total after \
-                 {iterations} iterations: no compression needed",
-                config.contrast.name(),
-                100.0 * config.tolerance
-            ),
+            match rules.final_step {
+                FinalStep::None => format!(
+                    "the {} ceiling trimmed the histogram below {:.1}% of its total after \
+                     {iterations} iterations: no compression needed",
+                    config.contrast.name(),
+                    100.0 * config.tolerance
+                ),
+                // Enforce also ends here when no curve under the ceiling at every level spans
+                // the display (a scene of a few isolated levels).
+                FinalStep::Enforce => format!(
+                    "after {iterations} trimming passes no curve under the {} ceiling at every \
+                     level spans the display: no compression needed",
+                    config.contrast.name()
+                ),
+            },
             iterations,
         ),
     }
