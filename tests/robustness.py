@@ -102,6 +102,7 @@ def describe_vismatch(status, err, tmp):
     op = c["operator"]
     words = {"histogram": f"histogram adjustment ({c['iterations']} passes)",
              "linear": "linear operator" + (" (fallback)" if c["linear_fallback"] else ""),
+             "jnd": "JND-preserving curve (fallback: no compression needed)",
              "black": "black: no sample inside the histogram's range"}[op]
     effects = [n for n in ("veil", "acuity", "color") if r["effects"][n]["applied"]]
     parts = [words, "effects: " + (", ".join(effects) or "none")]
