@@ -13,6 +13,7 @@ use crate::picture::{Blur, FovealVeil, PendingVeil};
 use crate::plan::Plan;
 use crate::rules::Rules;
 use ndarray::Array3;
+use std::sync::Mutex;
 use vismatch_acuity::{AcuityBlur, AcuityFilter};
 use vismatch_color::MesopicPass;
 use vismatch_histogram::LogHistogram;
@@ -26,6 +27,11 @@ pub(crate) struct EffectContext<'a> {
     pub(crate) inputs: &'a HistogramInputs,
     /// Pixels per degree on the foveal grid (for the blur).
     pub(crate) ppd: Vec<f64>,
+    /// The tone curves [`EffectContext::mapping_for`] made, by their adaptation samples: the
+    /// acuity and colour analyses predict through the curve the veil's analysis already made
+    /// (the veiled or the unveiled samples), which with the JND-preserving fallback costs
+    /// milliseconds to build.
+    pub(crate) curves: Mutex<Vec<(Vec<f64>, Mapping)>>,
 }
 
 /// Timings of one effect stage: time spent deciding, and the effect's own time when it runs.
@@ -129,6 +135,30 @@ impl EffectContext<'_> {
     /// The tone curve the run would use with adaptation samples `la`: what the analysis maps
     /// its predictions through.
     pub(crate) fn mapping_for(&self, la: &[f64]) -> Result<Mapping, PipelineError> {
+        let same = |k: &[f64]| {
+            k.len() == la.len() && k.iter().zip(la).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        let cached = self
+            .curves
+            .lock()
+            .ok()
+            .and_then(|c| c.iter().find(|(k, _)| same(k)).map(|(_, m)| m.clone()));
+        if let Some(m) = cached {
+            return Ok(m);
+        }
+        let m = self.make_mapping(la)?;
+        if let Ok(mut c) = self.curves.lock() {
+            // The veil's two curves are all the later analyses can ask for again.
+            if c.len() == 2 {
+                c.remove(0);
+            }
+            c.push((la.to_vec(), m.clone()));
+        }
+        Ok(m)
+    }
+
+    /// [`EffectContext::mapping_for`] without the memo.
+    fn make_mapping(&self, la: &[f64]) -> Result<Mapping, PipelineError> {
         let spec = &self.rules.histogram;
         let hg: Option<LogHistogram> = match &self.config.precomputed_histogram {
             Some(rows) => Some(LogHistogram::from_precomputed(rows, spec)?),

@@ -109,7 +109,15 @@ fn through_effects<T>(
     let counted = counting::stage(config, &rules, &plan, &census.lum, &fovea)?;
     drop(census.lum); // the map pass computes each pixel's own luminance
     let ppd = pixels_per_degree(&plan.view, plan.width, plan.height, size.0, size.1);
-    let ctx = EffectContext { config, rules: &rules, plan: &plan, inputs: &counted.inputs, ppd };
+    let inputs = &counted.inputs;
+    let ctx = EffectContext {
+        config,
+        rules: &rules,
+        plan: &plan,
+        inputs,
+        ppd,
+        curves: Default::default(),
+    };
     let up = counted.upfront.as_ref();
     // Veil (eq 9-12): on the adaptation samples now, on every pixel before the map pass.
     let veil =
