@@ -3,7 +3,7 @@
 //! and the paper mode's `auto` decision, which measures the blur's visible change first.
 
 use crate::analysis::{self, VISIBLE_STEP_CODES};
-use crate::context::{EffectContext, StageTime};
+use crate::context::{decide, EffectContext, StageTime};
 use crate::decision::{EffectDecision, Prediction};
 use crate::error::PipelineError;
 use crate::fovea::FovealImage;
@@ -19,17 +19,7 @@ pub(crate) fn stage<'p>(
     picture: &mut Picture<'p>,
     upfront: Option<&EffectDecision>,
 ) -> Result<(EffectDecision, StageTime), PipelineError> {
-    let mut time = StageTime::default();
-    let decision = match upfront {
-        Some(d) => {
-            if d.applied {
-                time.effect_ms = Some(acuity_on(ctx, fovea, picture)?);
-            }
-            d.clone()
-        }
-        None => acuity_paper(ctx, fovea, picture, &mut time)?,
-    };
-    Ok((decision, time))
+    decide(upfront, picture, |p| acuity_on(ctx, fovea, p), |p, t| acuity_paper(ctx, fovea, p, t))
 }
 
 /// The acuity filter as asked (`on`, or pcond's plan): made from the picture with the veil

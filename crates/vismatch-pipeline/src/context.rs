@@ -4,12 +4,13 @@
 
 use crate::config::Config;
 use crate::counting::{build_histogram, HistogramInputs};
+use crate::decision::EffectDecision;
 use crate::display::IDENTITY;
 use crate::error::PipelineError;
 use crate::fovea::FovealImage;
 use crate::map_pass::PixelMap;
 use crate::mapping::{self, Mapping};
-use crate::picture::{Blur, FovealVeil, PendingVeil};
+use crate::picture::{Blur, FovealVeil, PendingVeil, Picture};
 use crate::plan::Plan;
 use crate::rules::Rules;
 use ndarray::Array3;
@@ -179,4 +180,26 @@ impl EffectContext<'_> {
     pub(crate) fn coef_f32(&self) -> [f32; 3] {
         crate::census::coef_f32(self.plan.coef)
     }
+}
+
+/// An effect stage's decision and timings: as `upfront` decided (pcond's rules, made before the
+/// veil), running the effect with `on` when it applies; else by `own` (as requested, or by the
+/// visible change), which times itself.
+pub(crate) fn decide<'p>(
+    upfront: Option<&EffectDecision>,
+    picture: &mut Picture<'p>,
+    on: impl FnOnce(&mut Picture<'p>) -> Result<f64, PipelineError>,
+    own: impl FnOnce(&mut Picture<'p>, &mut StageTime) -> Result<EffectDecision, PipelineError>,
+) -> Result<(EffectDecision, StageTime), PipelineError> {
+    let mut time = StageTime::default();
+    let decision = match upfront {
+        Some(d) => {
+            if d.applied {
+                time.effect_ms = Some(on(picture)?);
+            }
+            d.clone()
+        }
+        None => own(picture, &mut time)?,
+    };
+    Ok((decision, time))
 }
