@@ -17,12 +17,5 @@ cargo build --release --bin vismatch --example auto_effects >&2
 table=$(mktemp)
 trap 'rm -f "$table"' EXIT
 target/release/examples/auto_effects "${pics[@]}" > "$table"
-python3 - "$doc" "$table" <<'PY'
-import sys
-doc, table = sys.argv[1], open(sys.argv[2]).read().strip()
-text = open(doc).read()
-start, end = "<!-- TABLE START -->", "<!-- TABLE END -->"
-a, b = text.index(start) + len(start), text.index(end)
-open(doc, "w").write(text[:a] + "\n" + table + "\n" + text[b:])
-PY
+python3 "$here/replace_table.py" "$doc" "$table"
 echo "update-auto-doc.sh: $doc updated" >&2

@@ -24,12 +24,5 @@ for rule in paper strict; do
 	target/release/vismatch "${pics[0]}" -o "docs/images/ceilings-panel-$rule.png" \
 		--veil off --acuity off --color off --ceiling-rule "$rule"
 done
-python3 - "$doc" "$table" <<'PY'
-import sys
-doc, table = sys.argv[1], open(sys.argv[2]).read().strip()
-text = open(doc).read()
-start, end = "<!-- TABLE START -->", "<!-- TABLE END -->"
-a, b = text.index(start) + len(start), text.index(end)
-open(doc, "w").write(text[:a] + "\n" + table + "\n" + text[b:])
-PY
+python3 "$here/replace_table.py" "$doc" "$table"
 echo "update-ceilings-doc.sh: $doc updated" >&2

@@ -40,6 +40,18 @@ pub struct LogHistogram {
 }
 
 impl LogHistogram {
+    /// (Lw, `map(Lw)`) in cd/m² at each bin centre: the table `pcond -x` writes of a mapping
+    /// (`putmapping`), for any of this crate's mappings.
+    #[must_use]
+    pub fn mapping_table(&self, map: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
+        (0..self.bins())
+            .map(|i| {
+                let lw = self.bin_center(i).exp();
+                (lw, map(lw))
+            })
+            .collect()
+    }
+
     /// An empty histogram of `bins` bins spanning `[bw_min, bw_max]` in ln cd/m², both edges
     /// included.
     pub fn new(bw_min: f64, bw_max: f64, bins: usize) -> Result<Self, HistogramError> {

@@ -431,12 +431,7 @@ impl JndPreserving {
     /// (Lw, Ld) in cd/m² at each of `hist`'s bin centres, as `pcond -x` writes a mapping.
     #[must_use]
     pub fn table(&self, hist: &LogHistogram) -> Vec<(f64, f64)> {
-        (0..hist.bins())
-            .map(|i| {
-                let lw = hist.bin_center(i).exp();
-                (lw, self.display_luminance(lw))
-            })
-            .collect()
+        hist.mapping_table(|lw| self.display_luminance(lw))
     }
 
     /// How many table pieces the curve uses (world, display): its cost in memory and build time.

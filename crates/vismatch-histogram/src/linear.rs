@@ -106,11 +106,6 @@ impl LinearOperator {
     /// linear operator (its values, not its scaling; see the crate docs on `pcond -x`).
     #[must_use]
     pub fn table(&self, hist: &LogHistogram) -> Vec<(f64, f64)> {
-        (0..hist.bins())
-            .map(|i| {
-                let lw = hist.bin_center(i).exp();
-                (lw, self.display_luminance(lw))
-            })
-            .collect()
+        hist.mapping_table(|lw| self.display_luminance(lw))
     }
 }

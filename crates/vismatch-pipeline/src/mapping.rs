@@ -91,12 +91,8 @@ impl Mapping {
 
     /// `[world cd/m², display cd/m²]` at each bin centre of `histogram` (pcond `-x`).
     pub fn table(&self, histogram: &LogHistogram) -> Vec<[f64; 2]> {
-        (0..histogram.bins())
-            .map(|i| {
-                let lw = histogram.bin_center(i).exp();
-                [lw, self.display_luminance(lw)]
-            })
-            .collect()
+        let table = histogram.mapping_table(|lw| self.display_luminance(lw));
+        table.into_iter().map(|(lw, ld)| [lw, ld]).collect()
     }
 }
 
