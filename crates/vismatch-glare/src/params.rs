@@ -1,5 +1,7 @@
 //! Veil parameters: the glare spread weight and the split between direct light and veil.
 
+use wide::{f32x8, f64x4};
+
 use crate::GlareError;
 
 /// Pairs of samples closer than this (radians, ≈ 0.0057°) are weighted as if exactly this far
@@ -67,43 +69,91 @@ impl VeilWeight {
     }
 }
 
+/// asin²(√h)/h on [0, ½] as a degree-5 polynomial (the interpolant at the six Chebyshev nodes,
+/// lowest coefficient first): largest relative error 2.4·10⁻⁶, in f64 and in f32 alike. The
+/// grouped sum's weights use it (three fewer steps of Horner's scheme in its inner loops than
+/// [`THETA2_FACTOR`]); 2.4·10⁻⁶ is three orders below the grouping's own error.
+const THETA2_FACTOR_FAST: [f64; 6] = [
+    0.999_998_306_596_355_8,
+    0.333_575_748_075_968_07,
+    0.172_293_398_584_985_8,
+    0.158_193_285_902_547_14,
+    -0.068_856_437_018_285_17,
+    0.267_757_497_246_899_4,
+];
+
+/// [`THETA2_FACTOR_FAST`] in f32, for the grouped sum's near pairs.
+const THETA2_FACTOR_FAST_F32: [f32; 6] =
+    [0.999_998_3, 0.333_575_75, 0.172_293_4, 0.158_193_29, -0.068_856_44, 0.267_757_5];
+
 impl VeilWeight {
-    /// The weight and its first two derivatives in cos θ, `[w, dw/dc, d²w/dc²]` at `c = cos θ`,
-    /// for the receiver-side Taylor expansion of the dual-tree sum. Valid for 0 < c < 1 −
-    /// 2·[`MIN_SEPARATION`]²-ish (the floor is ignored: the expansion is only used for far
-    /// groups); 0 at and beyond 90°.
+    /// The weight of sources at chord half-squares h = |r − d|²/4 = sin²(θ/2) from a receiver,
+    /// eight at a time in f32 with [`THETA2_FACTOR_FAST_F32`]: for the grouped sum's near
+    /// pairs, where h from the chord keeps its relative precision at small angles (1 − cos θ in
+    /// f32 would not). Zero at and beyond 90° (h ≥ ½); h is floored as [`VeilWeight::weight`]
+    /// floors it.
     #[must_use]
     #[inline(always)]
-    pub(crate) fn taylor(self, c: f64) -> [f64; 3] {
-        // Also NaN: no weight.
-        if c.is_nan() || c <= 0.0 {
-            return [0.0; 3];
-        }
-        let h = ((1.0 - c) * 0.5).max(MIN_HALF_CHORD2);
-        // θ² = q(h) and its derivatives in h; dh/dc = −½.
-        let (q, qh, qhh) = match self {
+    pub(crate) fn chord_lanes(self, h: f32x8) -> f32x8 {
+        #[expect(clippy::cast_possible_truncation, reason = "2.5e-9 is well inside f32's range")]
+        let floor = f32x8::splat(MIN_HALF_CHORD2 as f32);
+        let h = h.simd_gt(floor).select(h, floor);
+        let c = f32x8::ONE - f32x8::splat(2.0) * h;
+        let theta2 = match self {
+            Self::Exact => {
+                let mut p = f32x8::ZERO;
+                for &a in THETA2_FACTOR_FAST_F32.iter().rev() {
+                    p = p * h + f32x8::splat(a);
+                }
+                f32x8::splat(4.0) * h * p
+            }
+            Self::Paper => f32x8::splat(4.0) * h,
+        };
+        c.simd_gt(f32x8::ZERO).select(c / theta2, f32x8::ZERO)
+    }
+
+    /// The weight w and its first two derivatives w′, w″ in cos θ at four arguments c = cos θ at once
+    /// (the four sums of a far group: the count and three channels), for the grouped sum's
+    /// second-order Taylor term. Each step runs over the four lanes, so every line is one
+    /// vector operation; branch-free. The exact weight uses [`THETA2_FACTOR_FAST`]. Zero at and
+    /// beyond 90° (c ≤ 0) and for NaN; the floor on h is as in [`VeilWeight::weight`].
+    #[must_use]
+    #[inline(always)]
+    pub(crate) fn taylor_lanes(self, c: f64x4) -> (f64x4, f64x4, f64x4) {
+        let floor = f64x4::splat(MIN_HALF_CHORD2);
+        let h = (f64x4::ONE - c) * f64x4::splat(0.5);
+        let h = h.simd_gt(floor).select(h, floor);
+        let (w, w1, w2) = match self {
             Self::Paper => {
                 // w = c/(2 − 2c): w′ = 2/(2 − 2c)², w″ = 8/(2 − 2c)³, with 2 − 2c = 4h.
-                let inv = 0.25 / h;
-                return [c * inv, 2.0 * inv * inv, 8.0 * inv * inv * inv];
+                let inv = f64x4::splat(0.25) / h;
+                let inv2 = inv * inv;
+                (c * inv, f64x4::splat(2.0) * inv2, f64x4::splat(8.0) * inv2 * inv)
             }
             Self::Exact => {
-                // P, P′, P″ by Horner, then q = 4hP, q′ = 4P + 4hP′, q″ = 8P′ + 4hP″.
-                let (mut p, mut p1, mut p2) = (0.0, 0.0, 0.0);
-                for &a in THETA2_FACTOR.iter().rev() {
-                    p2 = p2 * h + 2.0 * p1;
+                // θ² = q(h) = 4h·P(h): P, P′, P″ by Horner, then q, q′, q″ in h (dh/dc = −½)
+                // and w = c/q, w″ = (−2q_c + 2c q_c²/q − c q_cc)/q².
+                let (mut p, mut p1, mut p2) = (f64x4::ZERO, f64x4::ZERO, f64x4::ZERO);
+                let two = f64x4::splat(2.0);
+                for &a in THETA2_FACTOR_FAST.iter().rev() {
+                    p2 = p2 * h + two * p1;
                     p1 = p1 * h + p;
-                    p = p * h + a;
+                    p = p * h + f64x4::splat(a);
                 }
-                (4.0 * h * p, 4.0 * p + 4.0 * h * p1, 8.0 * p1 + 4.0 * h * p2)
+                let four = f64x4::splat(4.0);
+                let q = four * h * p;
+                let qc = f64x4::splat(-0.5) * (four * p + four * h * p1);
+                let qcc = f64x4::splat(0.25) * (f64x4::splat(8.0) * p1 + four * h * p2);
+                let inv = f64x4::ONE / q;
+                let w1 = inv - c * qc * inv * inv;
+                let w2 = (f64x4::splat(-2.0) * qc + two * c * qc * qc * inv - c * qcc) * inv * inv;
+                (c * inv, w1, w2)
             }
         };
-        let (qc, qcc) = (-0.5 * qh, 0.25 * qhh);
-        let inv = 1.0 / q;
-        let w = c * inv;
-        let w1 = inv - c * qc * inv * inv;
-        let w2 = (-2.0 * qc + 2.0 * c * qc * qc * inv - c * qcc) * inv * inv;
-        [w, w1, w2]
+        // At and beyond 90°, and for NaN: no weight.
+        let inside = c.simd_gt(f64x4::ZERO);
+        let zero = f64x4::ZERO;
+        (inside.select(w, zero), inside.select(w1, zero), inside.select(w2, zero))
     }
 }
 
@@ -172,17 +222,39 @@ mod tests {
         for weight in [VeilWeight::Exact, VeilWeight::Paper] {
             for k in 1..=89 {
                 let c = f64::from(k).to_radians().cos();
-                let [w, w1, w2] = weight.taylor(c);
-                assert!((w - weight.weight(c)).abs() <= 1e-12 * w, "{weight:?} at {k}°");
-                let e = 1e-5 * (1.0 - c);
+                let (w, w1, w2) = weight.taylor_lanes(f64x4::splat(c));
+                let (w, w1, w2) = (w.to_array()[0], w1.to_array()[0], w2.to_array()[0]);
+                // The fast polynomial: within its 2.4e-6 of the exact weight.
+                assert!((w - weight.weight(c)).abs() <= 2.5e-6 * w, "{weight:?} at {k}°");
+                let e = 1e-4 * (1.0 - c);
                 let f = |x: f64| weight.weight(x);
                 let d1 = (f(c + e) - f(c - e)) / (2.0 * e);
-                let d2 = (f(c + e) - 2.0 * w + f(c - e)) / (e * e);
-                assert!(((w1 - d1) / d1).abs() < 1e-6, "{weight:?} w′ at {k}°: {w1} vs {d1}");
+                let d2 = (f(c + e) - 2.0 * f(c) + f(c - e)) / (e * e);
+                assert!(((w1 - d1) / d1).abs() < 1e-5, "{weight:?} w′ at {k}°: {w1} vs {d1}");
                 assert!(((w2 - d2) / d2).abs() < 1e-3, "{weight:?} w″ at {k}°: {w2} vs {d2}");
             }
-            assert_eq!(weight.taylor(0.0), [0.0; 3]);
-            assert_eq!(weight.taylor(-0.5), [0.0; 3]);
+            let (w, w1, w2) = weight.taylor_lanes(f64x4::from_array([0.0, -0.5, f64::NAN, -1.0]));
+            let all = [w, w1, w2].map(f64x4::to_array);
+            assert_eq!(all, [[0.0; 4]; 3], "{weight:?}: no weight beyond 90°");
+        }
+    }
+
+    #[test]
+    fn chord_weight_matches_the_weight() {
+        for weight in [VeilWeight::Exact, VeilWeight::Paper] {
+            for k in 1..=899 {
+                let theta = f64::from(k) * 0.1_f64.to_radians();
+                let h = (theta * 0.5).sin().powi(2);
+                #[expect(clippy::cast_possible_truncation, reason = "the f32 argument")]
+                let got = f64::from(weight.chord_lanes(f32x8::splat(h as f32)).to_array()[0]);
+                let want = weight.weight(theta.cos());
+                // The fast polynomial and f32 rounding, relative; and cos θ = 1 − 2h rounded in
+                // f32 (an absolute error of up to 2 units in the last place of 1, which near
+                // 90°, where cos θ goes to 0, is what is left), over θ².
+                let tolerance = 3e-6 * want + 2.4e-7 / (theta * theta);
+                assert!((got - want).abs() <= tolerance, "{weight:?} at {theta}: {got} vs {want}");
+            }
+            assert_eq!(weight.chord_lanes(f32x8::splat(0.5)).to_array()[0], 0.0, "90°");
         }
     }
 

@@ -161,7 +161,7 @@ pub struct Config {
 /// The paper mode's veil opening ratio: the veil map within 0.3-0.8% of the direct sum on a
 /// 180° fisheye, a 360°×180° panorama and random lamp scenes, at a twentieth of its time or
 /// less there, and at most 1 code value from it on every scene of docs/accuracy-vs-time.md.
-/// Its worst-case bound is loose (`vismatch_glare::error_bound`, 50%); the measured errors are
+/// Its worst-case bound is loose (`vismatch_glare::error_bound`, 52%); the measured errors are
 /// what the choice rests on.
 pub const DEFAULT_VEIL_OPENING: f64 = 0.25;
 
