@@ -7,7 +7,9 @@
 //! its reason). A second test runs both on malformed input and checks that vismatch fails as
 //! DESIGN.md §3 says. The measured table goes to `target/conformance/` and, with
 //! `VISMATCH_UPDATE_COMPAT_DOC=1`, into docs/pcond-compat.md. A third, [`golden`], hashes every
-//! output of the corpus and the scenes against tests/data/golden/hashes.tsv.
+//! output of the corpus and the scenes against tests/data/golden/hashes.tsv. A fourth,
+//! [`radiance_px`], runs RADIANCE's own regression test of `pcond -h` on its own test picture
+//! when `VISMATCH_RADIANCE_TEST_PX` points at RADIANCE's test/px folder.
 //!
 //! RADIANCE is found through `VISMATCH_RADIANCE_BIN` or the venv `.ci/run` makes
 //! (`$VISMATCH_VENV`, default `<repo>/.venv`). Without it the tests print a notice and pass,
@@ -17,6 +19,7 @@ mod golden;
 mod malformed;
 mod measure;
 mod oracle;
+mod radiance_px;
 mod report;
 mod tolerance;
 

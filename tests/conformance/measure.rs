@@ -178,13 +178,18 @@ pub(crate) fn compare(run: &Run) -> Result<Measured, String> {
         (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt()
     };
 
-    // Pictures.
+    pictures(&run.pcond_pic, &run.vismatch_pic, &mut m)?;
+    Ok(m)
+}
+
+/// The picture figures of [`Measured`] (log luminance, radcompare, Δu'v'), `a` the reference.
+pub(crate) fn pictures(a: &Path, b: &Path, m: &mut Measured) -> Result<(), String> {
     let read = |p: &Path| {
         let f = std::fs::File::open(p).map_err(|e| format!("{}: {e}", p.display()))?;
         read_radiance(BufReader::new(f), &Limits::default())
             .map_err(|e| format!("{}: {e}", p.display()))
     };
-    let (pa, pb) = (read(&run.pcond_pic)?, read(&run.vismatch_pic)?);
+    let (pa, pb) = (read(a)?, read(b)?);
     if pa.pixels.dim() != pb.pixels.dim() {
         return Err(format!("sizes differ: {:?} vs {:?}", pa.pixels.dim(), pb.pixels.dim()));
     }
@@ -233,5 +238,5 @@ pub(crate) fn compare(run: &Run) -> Result<Measured, String> {
     m.rad_max_inner = rad_inner;
     m.duv_p99 = quantile(&duv, 990);
     m.duv_max = duv.last().copied().unwrap_or(0.0);
-    Ok(m)
+    Ok(())
 }

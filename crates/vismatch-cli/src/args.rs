@@ -92,7 +92,7 @@ pub(crate) struct LowArgs {
     pub(crate) veil_exact: bool,
     /// Veil sum accuracy: group sources whose angular radius is under this fraction of their
     /// distance (0 < R < 1; smaller is slower and closer), or 0 to sum every pair. Default:
-    /// 0.25, or every pair with --compat pcond.
+    /// 0.25 (also with --compat pcond; 0 there reproduces pcond's veil to its printed precision).
     #[arg(long, value_name = "R")]
     pub(crate) veil_opening: Option<f64>,
     /// Evaluate every pixel's tone mapping exactly instead of from a table (slower; the table's

@@ -44,7 +44,7 @@ use vismatch_pipeline::{
 
 /// pcond's usage line, with the options vismatch supports.
 const USAGE: &str = "vismatch pcond [-{h|a|v|s|c|l|w}[+-]][-I|-i ffrac][-e ev]\
-[-p xr yr xg yg xb yb xw yw][-u Ldmax][-d Lddyn][-x mapfile] inpic [outpic]";
+[-p xr yr xg yg xb yb xw yw][-u Ldmax][-d Lddyn][-x mapfile][--veil-opening R] inpic [outpic]";
 
 /// RADIANCE's `FTINY`, pcond's threshold for "zero".
 const FTINY: f64 = 1e-6;
@@ -104,6 +104,9 @@ pub(crate) struct PcondArgs {
     lddyn: f64,
     /// `-x`.
     map: Option<PathBuf>,
+    /// `--veil-opening R` (vismatch's, not pcond's): the veil sum's opening ratio, 0 for every
+    /// pair; `None` for the pcond mode's default.
+    veil_opening: Option<f64>,
     /// The input picture.
     input: PathBuf,
     /// The output picture; standard output when absent.
@@ -135,6 +138,7 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
     let mut primaries = None;
     let (mut ldmax, mut lddyn) = (100.0, 100.0);
     let mut map = None;
+    let mut veil_opening = None;
     let mut i = 0;
     // The value after option `opt`, as a string.
     let value = |i: &mut usize, opt: &str| -> Result<String, String> {
@@ -156,6 +160,17 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
         let Some(opt) = arg.to_str() else {
             return Err(usage(&format!("unknown option {}", arg.to_string_lossy())));
         };
+        // vismatch's one addition to pcond's options: how the veil is summed.
+        if let Some(tail) = opt.strip_prefix("--veil-opening") {
+            let v = match tail.strip_prefix('=') {
+                Some(v) => v.to_string(),
+                None if tail.is_empty() => value(&mut i, "--veil-opening")?,
+                None => return Err(usage(&format!("unknown option {opt}"))),
+            };
+            veil_opening = Some(number(&v, "--veil-opening")?);
+            i += 1;
+            continue;
+        }
         let mut chars = opt[1..].chars();
         let (letter, rest) = (chars.next(), chars.as_str());
         let flag = match letter {
@@ -238,6 +253,7 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
         ldmax,
         lddyn,
         map,
+        veil_opening,
         input,
         output,
     }))
@@ -318,6 +334,9 @@ impl PcondArgs {
         }
         if let Some(ev) = ev {
             argv.push(format!("--exposure={ev}").into());
+        }
+        if let Some(r) = self.veil_opening {
+            argv.push(format!("--veil-opening={r}").into());
         }
         argv.push("--".into());
         argv.push(self.input.clone().into());
@@ -630,6 +649,15 @@ mod tests {
         let e = low("-p 0 0 0 0 0 0 .3 .3 x.hdr").resolve().unwrap_err();
         assert!(e.contains("unusable primaries"), "{e}");
         assert_eq!(low("-x m.txt x.hdr").map, Some(PathBuf::from("m.txt")), "-x");
+        // vismatch's addition: the veil sum, in either spelling; 0 is every pair.
+        assert_eq!(config("--veil-opening 0 -h x.hdr").veil_opening, Some(0.0), "every pair");
+        assert_eq!(config("--veil-opening=0.1 x.hdr").veil_opening, Some(0.1), "= spelling");
+        assert_eq!(config("-h x.hdr").veil_opening, None, "the pcond mode's default");
+        for bad in ["--veil-opening x.hdr", "--veil-opening=a x.hdr", "--veil-openings x.hdr"] {
+            assert!(parse(&args(bad)).is_err(), "{bad}");
+        }
+        let e = low("--veil-opening 1.5 x.hdr").resolve().unwrap_err();
+        assert!(e.contains("opening"), "{e}");
         let hi = low("-i 0.25 x.hdr").resolve().unwrap();
         assert_eq!(hi.stdin, StdinData::Fixations(0.25), "-i");
         assert_eq!(low("-i 0 x.hdr").resolve().unwrap().stdin, StdinData::Nothing, "-i 0");

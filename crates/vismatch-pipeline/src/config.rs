@@ -133,8 +133,9 @@ pub struct Config {
     pub veil_exact: bool,
     /// How the veil sum (eq 9) is evaluated: `Some(0.0)` every pair (O(n²)); `Some(r)`,
     /// 0 < r < 1, hierarchical grouping with opening ratio r (`vismatch_glare::VeilSum::Tree`);
-    /// `None`, the mode's default: [`DEFAULT_VEIL_OPENING`] in the paper mode, every pair in
-    /// the pcond mode (which reproduces pcond's numbers).
+    /// `None`, the mode's default: [`DEFAULT_VEIL_OPENING`] in the paper mode,
+    /// [`PCOND_VEIL_OPENING`] in the pcond mode (`Some(0.0)` there reproduces pcond's numbers
+    /// to its printed precision).
     pub veil_opening: Option<f64>,
     /// Evaluate each pixel's tone-mapping multiplier exactly (a logarithm and an exponential
     /// per pixel) instead of from the table of [`crate::lut`] (relative error ≤ 7·10⁻⁴).
@@ -164,6 +165,13 @@ pub struct Config {
 /// Its worst-case bound is loose (`vismatch_glare::error_bound`, 52%); the measured errors are
 /// what the choice rests on.
 pub const DEFAULT_VEIL_OPENING: f64 = 0.25;
+
+/// The pcond mode's veil opening ratio: the grouped sum keeps every case of the conformance
+/// suite within RADIANCE's own test of pcond (radcompare `-rms 0.03 -max 0.2`, the table in
+/// docs/pcond-compat.md) and passes that test on RADIANCE's own `pcond -h` reference picture
+/// (test/px), at a fraction of the every-pair sum's time on wide views; `--veil-opening 0`
+/// asks for every pair, which reproduces pcond's veil to its printed precision.
+pub const PCOND_VEIL_OPENING: f64 = 0.25;
 
 impl Default for Config {
     fn default() -> Self {

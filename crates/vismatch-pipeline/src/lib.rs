@@ -58,6 +58,7 @@ mod veil;
 
 pub use config::{
     CeilingRule, Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING,
+    PCOND_VEIL_OPENING,
 };
 pub use error::PipelineError;
 pub use map_pass::{map_picture, Pending};

@@ -5,7 +5,7 @@
 //! for [`Compat`] and the accuracy knobs of [`Config`], and the stages read these values. No
 //! other module looks at the compatibility mode.
 
-use crate::config::{CeilingRule, Compat, Config, DEFAULT_VEIL_OPENING};
+use crate::config::{CeilingRule, Compat, Config, DEFAULT_VEIL_OPENING, PCOND_VEIL_OPENING};
 use crate::fovea::{FoveaFilter, FoveaRule};
 use vismatch_acuity::LevelRule;
 use vismatch_color::{Mesopic, ScotopicModel};
@@ -158,8 +158,9 @@ impl Rules {
                 // last digit.
                 threshold: &vismatch_tvi::PcondThreshold,
                 veil: VeilParams { weight: veil_weight, ..VeilParams::PCOND },
-                // Every pair, which reproduces pcond's numbers.
-                veil_sum: veil_sum(VeilSum::Direct),
+                // The grouped sum, within RADIANCE's own tolerance of pcond (every pair, which
+                // reproduces pcond's numbers, with `--veil-opening 0`).
+                veil_sum: veil_sum(VeilSum::Tree { opening: PCOND_VEIL_OPENING }),
                 // pcond's `addveil` extrapolates beyond the outer samples.
                 veil_edges: VeilEdges::Extrapolate,
                 acuity_levels: LevelRule::Pcond,
