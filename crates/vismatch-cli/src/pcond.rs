@@ -116,8 +116,8 @@ pub(crate) struct PcondArgs {
 /// What [`parse`] found.
 #[derive(Debug, PartialEq)]
 pub(crate) enum Parsed {
-    /// A run.
-    Run(PcondArgs),
+    /// A run (boxed: the arguments are large beside `Help`).
+    Run(Box<PcondArgs>),
     /// `--help` (not pcond's, which has none): print the usage.
     Help,
 }
@@ -245,7 +245,7 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
             return Err(usage(&format!("unexpected argument {}", extra.to_string_lossy())))
         }
     };
-    Ok(Parsed::Run(PcondArgs {
+    Ok(Parsed::Run(Box::new(PcondArgs {
         what2do,
         fixfrac,
         exposure,
@@ -256,7 +256,7 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
         veil_opening,
         input,
         output,
-    }))
+    })))
 }
 
 /// What pcond reads from standard input.
@@ -581,7 +581,7 @@ mod tests {
 
     fn low(s: &str) -> PcondArgs {
         match parse(&args(s)) {
-            Ok(Parsed::Run(a)) => a,
+            Ok(Parsed::Run(a)) => *a,
             other => panic!("{s}: {other:?}"),
         }
     }
