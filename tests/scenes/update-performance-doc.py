@@ -82,6 +82,19 @@ def report(cmd_args, env):
         return json.load(open(j))
 
 
+def forced_like(rep):
+    """The options that force on exactly the effects an `auto` run (its report `rep`) applied."""
+    args = []
+    for effect in ("veil", "acuity", "color"):
+        applied = rep["effects"].get(effect, {}).get("applied", False)
+        args += [f"--{effect}", "on" if applied else "off"]
+    return args
+
+
+def target_row(what, measured, met):
+    return f"| {what} | {measured} | {'yes' if met else '**no**'} |"
+
+
 def peak_kb(cmd, env):
     out = subprocess.run(["/usr/bin/time", "-f", "%M", *cmd], env=env, capture_output=True, text=True, check=True)
     return int(out.stderr.strip().splitlines()[-1])
@@ -120,13 +133,20 @@ def main():
     lines = []
 
     # 1. The fisheye: the full human operator.
+    targets = []
     r = hyperfine([
         ("pcond -h", f"pcond -h {fisheye} > {o('hdr')}"),
         ("vismatch pcond -h", f"{vm} pcond -h {fisheye} {o('hdr')}"),
+        ("vismatch pcond -h --veil-opening 0", f"{vm} pcond --veil-opening 0 -h {fisheye} {o('hdr')}"),
         ("vismatch (defaults)", f"{vm} {fisheye} -o {o('hdr')}"),
         ("vismatch --veil on --acuity on --color on", f"{vm} {fisheye} -o {o('png')} --veil on --acuity on --color on"),
-    ], 3, env)
+    ], 5, env)
     lines += speedup_table("A 180° angular fisheye, 512 × 512 (foveal grid 180 × 180)", r)
+    base = r["pcond -h"][0]
+    for name, goal in (("vismatch (defaults)", 50), ("vismatch --veil on --acuity on --color on", 50),
+                       ("vismatch pcond -h", 25)):
+        x = base / r[name][0]
+        targets.append(target_row(f"180° fisheye: `{name}` ≥ {goal}× `pcond -h`", f"{x:.1f}×", x >= goal))
     rep = report([str(fisheye), "-o", o("hdr"), "--veil", "on", "--acuity", "on", "--color", "on"], env)
     lines += ["", "Stages of `vismatch --veil on --acuity on --color on` (ms, from `--json`): " +
               ", ".join(f"{k} {v:.0f}" for k, v in rep["timings_ms"].items()), ""]
@@ -139,16 +159,28 @@ def main():
         ("vismatch pcond -h", f"{vm} pcond -h {big} {o('hdr')}"),
         ("vismatch → PNG", f"{vm} {big} -o {o('png')}"),
         ("vismatch → HDR", f"{vm} {big} -o {o('hdr')}"),
-    ], 2, env)
+        ("vismatch --veil off --acuity off --color on → PNG", f"{vm} {big} -o {o('png')} --veil off --acuity off --color on"),
+    ], 3, env)
     lines += speedup_table("The office at 4096 × 3072", r)
+    x = r["pcond -h"][0] / r["vismatch → PNG"][0]
+    targets.append(target_row("4096 × 3072: `vismatch → PNG` ≥ 10× `pcond -h`", f"{x:.1f}×", x >= 10))
+    x = r["normtiff -h"][0] / r["vismatch --veil off --acuity off --color on → PNG"][0]
+    targets.append(target_row("4096 × 3072: faster than `normtiff -h` on the same job (`--veil off --acuity off --color on`)",
+                              f"{x:.2f}× normtiff's speed", x > 1))
     for target in ("png", "hdr"):
         rep = report([str(big), "-o", o(target)], env)
         t = rep["timings_ms"]
         io = t.get("read", 0) + t.get("write", 0)
         lines += ["", f"Stages to {target.upper()} (ms): " + ", ".join(f"{k} {v:.0f}" for k, v in t.items()) +
                   f". Total over decode + encode: {t['total'] / io:.2f}×."]
+        if target == "png":
+            x = t["total"] / io
+            targets.append(target_row("4096 × 3072 → PNG: the whole run ≤ 1.5× reading plus writing (stages of `--json`)",
+                                      f"{x:.2f}×", x <= 1.5))
     decoded_mb = 4096 * 3072 * 3 * 4 / 2**20
     kb = peak_kb([vm, str(big), "-o", o("png")], env)
+    x = kb / 1024 / decoded_mb
+    targets.append(target_row("4096 × 3072: peak memory ≤ 2× the decoded picture", f"{x:.2f}×", x <= 2))
     lines += ["", f"Peak memory (max RSS, `/usr/bin/time -f %M`) of `vismatch` to PNG: {kb / 1024:.0f} MiB, "
               f"{kb / 1024 / decoded_mb:.2f}× the decoded float picture ({decoded_mb:.0f} MiB).", ""]
 
@@ -184,6 +216,24 @@ def main():
     lines.append(f"| 360° × 180° | {f['width']} × {f['height']} | {r['vismatch 360'][0]:.3f} | "
                  f"{rep['timings_ms'].get('veil', 0):.0f} | (pcond has no equirectangular view) |")
 
+    # 5. The panorama with the defaults (auto), against the same effects forced on.
+    pano_args = [str(pano), "-o", o("png"), "--projection", "equirect", "--fov", "360x180"]
+    forced = forced_like(report(pano_args, env))
+    r = hyperfine([
+        ("vismatch (defaults)", " ".join([vm, *pano_args])),
+        ("vismatch " + " ".join(forced), " ".join([vm, *pano_args, *forced])),
+    ], 5, env)
+    (auto_s, auto_sd), (forced_s, forced_sd) = r["vismatch (defaults)"], r["vismatch " + " ".join(forced)]
+    lines += ["", "### A 360° × 180° panorama (720 × 360, `--projection equirect --fov 360x180`)", "",
+              "| command | mean s | ± |", "|---|---:|---:|",
+              f"| `vismatch` (defaults: `auto`) | {auto_s:.3f} | {auto_sd:.3f} |",
+              f"| `vismatch {' '.join(forced)}` (what `auto` chose, forced) | {forced_s:.3f} | {forced_sd:.3f} |"]
+    targets.append(target_row("360° panorama: the default run under 0.25 s", f"{auto_s:.3f} s", auto_s < 0.25))
+    targets.append(target_row("360° panorama: `auto` ≤ 1.1× the same effects forced on", f"{auto_s / forced_s:.2f}×",
+                              auto_s <= 1.1 * forced_s))
+
+    lines = ["### The targets of issue 13, measured in this run", "",
+             "| target | measured | met? |", "|---|---|---|", *targets, ""] + lines
     lines += ["", f"Load average (1 min) when the measurements started: {load_start:.1f}; when they ended: "
               f"{os.getloadavg()[0]:.1f} (2 cores; above 2, other work competed for them)."]
     text = DOC.read_text()
