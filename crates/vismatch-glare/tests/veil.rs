@@ -148,6 +148,30 @@ fn one_and_two_threads_give_identical_bits() {
 }
 
 #[test]
+fn the_grouped_sum_gives_identical_bits_on_any_number_of_threads() {
+    // Large enough that the tree's halves are split in parallel and the leaves' lists are
+    // made on different threads.
+    let dirs = grid(80, 60, 1.5);
+    let colors: Vec<[f32; 3]> =
+        noise(dirs.len() * 3, 5).chunks(3).map(|c| [c[0] * 1e4, c[1], c[2] * 1e-2]).collect();
+    for params in [EXACT, VeilParams::PCOND] {
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool").install(
+                || veil_with(&dirs, &colors, &params, VeilSum::Tree { opening: 0.25 }).expect("ok"),
+            )
+        };
+        let (one, three) = (run(1), run(3));
+        assert!(
+            one.iter()
+                .flatten()
+                .zip(three.iter().flatten())
+                .all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{params:?}: bitwise"
+        );
+    }
+}
+
+#[test]
 fn the_plain_entry_point_is_the_direct_sum() {
     let dirs = grid(40, 30, 1.5);
     let colors: Vec<[f32; 3]> =
