@@ -49,6 +49,17 @@ fn ceilings(c: &mut Criterion) {
             b.iter(|| JndPreserving::new(black_box(avg), range, &display, &ratio).expect("curve"))
         });
     }
+    // Built over the whole world range of the pipeline, and only where a scene's luminances
+    // need it (`JndPreserving::within`, the pipeline's 10⁴ margin around 0.3-30 cd/m²).
+    let world = [1e-9, 1e10];
+    for (name, needed) in [("whole-range", world), ("needed-range", [3e-5, 3e5])] {
+        g.bench_function(BenchmarkId::new("build-office", name), |b| {
+            b.iter(|| {
+                JndPreserving::within(black_box(3.0), world, needed, &display, &ratio)
+                    .expect("curve")
+            })
+        });
+    }
     let (_, avg, range) = fits[0];
     let curve = JndPreserving::new(avg, range, &display, &ratio).expect("curve");
     let lum: Vec<f64> = (0..4096).map(|k| 0.01 * 100f64.powf(f64::from(k) / 4096.0)).collect();

@@ -90,6 +90,7 @@ struct Table {
     js: Vec<f64>,
     by_y: Index,
     by_j: Index,
+    y_lo: f64,
     y_hi: f64,
     j_hi: f64,
 }
@@ -145,22 +146,50 @@ impl Integrand<'_> {
 
     /// The table of J over [y_lo, y_hi].
     fn table(&self, y_lo: f64, y_hi: f64, side: Side) -> Result<Table, HistogramError> {
+        self.table_within(y_lo, y_hi, [y_lo, y_hi], side)
+    }
+
+    /// The table of J over [y_lo, y_hi] laid out in first pieces as [`Integrand::table`] lays
+    /// them out, but built only over the first pieces that meet `needed` (J 0 at the first of
+    /// them): the same pieces, so the same curve up to the rounding of J's running sum.
+    fn table_within(
+        &self,
+        y_lo: f64,
+        y_hi: f64,
+        needed: [f64; 2],
+        side: Side,
+    ) -> Result<Table, HistogramError> {
         let mut pieces = Vec::new();
         let width = y_hi - y_lo;
+        let (mut start, mut end) = (y_lo, y_hi);
         if width > 0.0 {
             let n = (width / FIRST_PIECE).ceil().max(1.0);
             let h = width / n;
-            let mut d0 = self.at(y_lo)?;
-            let mut k = 0.0;
-            while k < n {
-                let y0 = y_lo + k * h;
-                let y1 = if k + 1.0 >= n { y_hi } else { y0 + h };
-                let d1 = self.at(y1)?;
-                self.refine(y0, y1 - y0, [d0, d1], None, side, &mut pieces)?;
+            // First piece k is [y0(k), y1(k)], as the loop over every k makes them.
+            let y0 = |k: f64| y_lo + k * h;
+            let y1 = |k: f64| if k + 1.0 >= n { y_hi } else { y0(k) + h };
+            // The first pieces that meet `needed`: k in [k0, k1).
+            let mut k0 = ((needed[0] - y_lo) / h).floor().clamp(0.0, n - 1.0);
+            let mut k1 = ((needed[1] - y_lo) / h).ceil().clamp(k0 + 1.0, n);
+            // Float rounding of the divisions: widen until the pieces hold `needed`.
+            while k0 > 0.0 && y0(k0) > needed[0] {
+                k0 -= 1.0;
+            }
+            while k1 < n && y1(k1 - 1.0) < needed[1] {
+                k1 += 1.0;
+            }
+            (start, end) = (y0(k0), y1(k1 - 1.0));
+            let mut d0 = self.at(if k0 > 0.0 { y1(k0 - 1.0) } else { y_lo })?;
+            let mut k = k0;
+            while k < k1 {
+                let (a, b) = (y0(k), y1(k));
+                let d1 = self.at(b)?;
+                self.refine(a, b - a, [d0, d1], None, side, &mut pieces)?;
                 d0 = d1;
                 k += 1.0;
             }
         }
+        let (y_lo, y_hi) = (start, end);
         let mut j = 0.0;
         for p in &mut pieces {
             p.j = j;
@@ -169,7 +198,7 @@ impl Integrand<'_> {
         let ys: Vec<f64> = pieces.iter().map(|p| p.y).collect();
         let js: Vec<f64> = pieces.iter().map(|p| p.j).collect();
         let (by_y, by_j) = (Index::new(&ys, y_lo, y_hi), Index::new(&js, 0.0, j));
-        Ok(Table { pieces, ys, js, by_y, by_j, y_hi, j_hi: j })
+        Ok(Table { pieces, ys, js, by_y, by_j, y_lo, y_hi, j_hi: j })
     }
 
     /// Appends the pieces of [y0, y0 + h], whose end values are `ends` (and middle value `mid`
@@ -340,6 +369,28 @@ impl JndPreserving {
         display: &DisplayRange,
         ratio: &(dyn Fn(f64, f64) -> f64 + Sync),
     ) -> Result<Self, HistogramError> {
+        Self::within(log_avg_lw, world_range, world_range, display, ratio)
+    }
+
+    /// [`JndPreserving::new`] built only where it is used: over the luminances `needed` (cd/m²,
+    /// widened to hold the log-average, within `world_range`) and flat beyond. The world table
+    /// is laid out as for the whole `world_range` and only its first pieces (about 0.5 in ln L
+    /// each) that meet `needed` are built, so within them the curve is the whole range's up to
+    /// the rounding of J's running sum (about 10⁻¹⁶ relative; tests/jnd.rs). The cost is in the
+    /// pieces: the scotopic end, 10⁻⁹-10⁻⁴ cd/m², takes most of them.
+    ///
+    /// Errors: as [`JndPreserving::new`], and a `needed` range that is not finite and positive.
+    pub fn within(
+        log_avg_lw: f64,
+        world_range: [f64; 2],
+        needed: [f64; 2],
+        display: &DisplayRange,
+        ratio: &(dyn Fn(f64, f64) -> f64 + Sync),
+    ) -> Result<Self, HistogramError> {
+        let [n_lo, n_hi] = needed;
+        if !(n_lo.is_finite() && n_hi.is_finite() && n_lo > 0.0 && n_lo <= n_hi) {
+            return Err(HistogramError::InvalidWorldRange { lw_min: n_lo, lw_max: n_hi });
+        }
         if !(log_avg_lw.is_finite() && log_avg_lw > 0.0) {
             return Err(HistogramError::InvalidLogAverage { value: log_avg_lw });
         }
@@ -355,7 +406,9 @@ impl JndPreserving {
         let integrand = Integrand { ratio, reference: log_avg_lw };
         let (y_wa, y_da) = (log_avg_lw.ln(), ld_a.ln());
         let bw = [lo.ln().min(y_wa), hi.ln().max(y_wa)];
-        let world = integrand.table(bw[0], bw[1], Side::Below)?;
+        let needed = [n_lo.ln().min(y_wa), n_hi.ln().max(y_wa)];
+        let world = integrand.table_within(bw[0], bw[1], needed, Side::Below)?;
+        let bw = [world.y_lo, world.y_hi];
         let (y_min, y_max) = (display.ld_min().ln(), display.ld_max().ln());
         let screen = integrand.table(y_min, y_max, Side::Above)?;
         let at_anchor = if y_da < y_min {

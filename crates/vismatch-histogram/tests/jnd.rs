@@ -170,3 +170,38 @@ fn bad_input_is_an_error_naming_the_value() {
         "an infinite threshold has no JND count"
     );
 }
+
+#[test]
+fn built_within_a_needed_range_it_is_the_whole_curve_there_and_flat_beyond() {
+    let display = DisplayRange::default();
+    let ratio = ceiling_ratio;
+    let full_range = [1e-9, 1e10];
+    // A dim office (0.3-30 cd/m²), a night scene and a bright one: the same curve inside the
+    // needed range, to the rounding of J's running sum, for a fraction of the pieces.
+    for (avg, needed) in [(3.0, [3e-5, 3e5]), (0.01, [1e-7, 10.0]), (300.0, [0.03, 3e7])] {
+        let full = JndPreserving::new(avg, full_range, &display, &ratio).expect("full curve");
+        let part =
+            JndPreserving::within(avg, full_range, needed, &display, &ratio).expect("curve within");
+        let [lo, hi] = part.world_range();
+        assert!(lo <= needed[0] && hi >= needed[1], "[{lo}, {hi}] holds {needed:?}");
+        assert!(lo >= full_range[0] && hi <= full_range[1] * (1.0 + 1e-12), "[{lo}, {hi}]");
+        let (pf, pp) = (full.pieces(), part.pieces());
+        assert!(pp[0] < pf[0] && pp[1] == pf[1], "world pieces {pp:?} of {pf:?}");
+        let steps = 4000;
+        for k in 0..=steps {
+            let lw = needed[0] * (needed[1] / needed[0]).powf(f64::from(k) / f64::from(steps));
+            let (a, b) = (full.display_luminance(lw), part.display_luminance(lw));
+            assert!((a - b).abs() <= 1e-13 * a, "Ld at {lw}: {a} vs {b}");
+            let (sa, sb) = (full.slope(lw), part.slope(lw));
+            assert!((sa - sb).abs() <= 1e-12 * sa.abs(), "slope at {lw}: {sa} vs {sb}");
+        }
+        assert_eq!(part.display_luminance(lo * 1e-3), part.display_luminance(lo), "flat below");
+        assert_eq!(part.display_luminance(hi * 1e3), part.display_luminance(hi), "flat above");
+    }
+    // The whole range needed: the curve of `new`, exactly.
+    let full = JndPreserving::new(1.0, full_range, &display, &ratio).expect("full curve");
+    let same = JndPreserving::within(1.0, full_range, full_range, &display, &ratio).expect("same");
+    assert_eq!(full, same, "within the whole range is new");
+    let bad = JndPreserving::within(1.0, full_range, [0.0, 1.0], &display, &ratio);
+    assert!(matches!(bad, Err(HistogramError::InvalidWorldRange { .. })), "{bad:?}");
+}

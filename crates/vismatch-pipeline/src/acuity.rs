@@ -78,9 +78,13 @@ fn acuity_paper<'p>(
     let tb = Instant::now();
     let blur = ctx.blur(fovea, pixels)?;
     let blur_ms = ms_since(tb);
-    let mapping = ctx.mapping_for(&fovea.luminance)?;
-    let (change, sampled) =
-        analysis::measure(pixels, |y| blur.row(y), &ctx.srgb(&mapping), ctx.coef_f32());
+    let curve = ctx.curve_for(&fovea.luminance)?;
+    let (change, sampled) = analysis::measure(
+        pixels,
+        |y| blur.row(y),
+        || ctx.srgb(&curve.choice.mapping),
+        ctx.coef_f32(),
+    );
     let total_ms = ms_since(t);
     let applied = change.max_codes > VISIBLE_STEP_CODES;
     let (view_share, visible) =

@@ -26,8 +26,10 @@ use crate::census::{pixel_luminance, CellStats};
 use crate::decision::{EffectDecision, Prediction};
 use crate::fovea::FovealImage;
 use crate::map_pass::PixelMap;
+use crate::mapping::Mapping;
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
+use std::sync::OnceLock;
 use vismatch_core::cast::{floor_index, to_f32};
 use vismatch_histogram::DisplayRange;
 
@@ -90,22 +92,29 @@ pub(crate) fn display_jnd_codes(v: f64, display: &DisplayRange) -> f64 {
     }
 }
 
-/// The tone curves the veil prediction compares: of the adaptation histogram without the veil
-/// and with it.
+/// The tone curves the veil prediction compares, of the adaptation histogram without the veil
+/// and with it, on the run's display: each luminance is mapped exactly
+/// ([`Mapping::display_value`], as [`PixelMap::display_value`] maps it), so no per-pixel table
+/// is made for them.
 pub(crate) struct VeilCurves<'a> {
     /// The picture's own curve.
-    pub(crate) off: PixelMap<'a>,
+    pub(crate) off: &'a Mapping,
     /// With the veil in the adaptation samples.
-    pub(crate) on: PixelMap<'a>,
+    pub(crate) on: &'a Mapping,
+    /// Ldmin and Ldmax, cd/m².
+    pub(crate) ld: (f64, f64),
 }
 
-/// The display value of a grey of luminance `l` under `m` (0 for no light), before any
-/// saturation and clamping: a channel `sat` times brighter shows (value · sat) clamped to [0, 1].
-fn display_of(m: &PixelMap<'_>, l: f64) -> f64 {
-    if l <= 0.0 {
-        return 0.0;
+impl VeilCurves<'_> {
+    /// The display value of a grey of luminance `l` under `m` (0 for no light), before any
+    /// saturation and clamping: a channel `sat` times brighter shows (value · sat) clamped to
+    /// [0, 1].
+    fn display_of(&self, m: &Mapping, l: f64) -> f64 {
+        if !(l > 0.0) {
+            return 0.0;
+        }
+        m.display_value(l, self.ld.0, self.ld.1)
     }
-    m.display_value(l)
 }
 
 /// The veil's predicted change, in code values, over the foveal cells.
@@ -113,8 +122,9 @@ pub(crate) struct VeilPrediction {
     /// Largest change, allowing the veil to be `spread` off either way: what a skip rests on.
     pub(crate) high: f64,
     /// A change that some cell shows even then (at its own veil, the less visible of the two
-    /// extremes): when it is visible, the veil is.
-    pub(crate) low: f64,
+    /// extremes): when it is visible, the veil is. Only for a veil known to within a spread
+    /// (`None` for the exact sum, whose `high` decides alone).
+    pub(crate) low: Option<f64>,
     /// Share of the foveal cells whose `high` change is visible, percent.
     pub(crate) area: f64,
     /// Local adaptation (cd/m²) and the veil's share of it where `high` is largest.
@@ -142,6 +152,8 @@ pub(crate) fn predict_veil(
         (coef[0] * f64::from(c[0]) + coef[1] * f64::from(c[1]) + coef[2] * f64::from(c[2])).max(0.0)
     };
     let lv: Vec<f64> = veil.iter().map(|&c| lum(c)).collect();
+    // The exact sum needs no `low`: only an estimate's spread leaves the decision to it.
+    let bounded = spread > 0.0;
     // Each cell's pixels take veil interpolated from its own and its neighbours' centres.
     let around = |v: &[f64], k: usize, pick: fn(f64, f64) -> f64, init: f64| -> f64 {
         let (x, y) = (k % fw, k / fw);
@@ -165,26 +177,32 @@ pub(crate) fn predict_veil(
             if l0 > l1 {
                 return (high, low, at);
             }
-            for p in 0..VEIL_PROBES {
+            // A uniform cell's probes are all the same luminance: one tells what all five do.
+            let probes = if l0.to_bits() == l1.to_bits() { 1 } else { VEIL_PROBES };
+            for p in 0..probes {
                 let t = p as f64 / (VEIL_PROBES - 1) as f64;
                 let l = if l0 > 0.0 { l0 * (l1 / l0).powf(t) } else { l1 * t };
                 // Each luminance through each tone curve once (the curves cost a logarithm
                 // and an exponential; the channel's saturation only scales the result).
-                let off = display_of(&curves.off, l);
-                let on =
-                    [lv_lo, lv_hi, own[0], own[1]].map(|v| display_of(&curves.on, direct * l + v));
+                let off = curves.display_of(curves.off, l);
+                let on_at = |v: f64| curves.display_of(curves.on, direct * l + v);
+                let on_lo = on_at(lv_lo);
+                let on_hi = if lv_hi.to_bits() == lv_lo.to_bits() { on_lo } else { on_at(lv_hi) };
+                let (on, own) = ([on_lo, on_hi], bounded.then(|| own.map(on_at)));
                 let sat_k = stats.sat[k];
                 for sat in [1.0, sat_k].into_iter().take(if sat_k > 1.001 { 2 } else { 1 }) {
                     let at_sat = |d: f64| (d * sat).clamp(0.0, 1.0);
                     let before = code(at_sat(off));
                     let change = |d: f64| (code(at_sat(d)) - before).abs();
-                    for d in [on[0], on[1]] {
+                    for d in on {
                         let c = change(d);
                         if c > high {
                             (high, at) = (c, off.clamp(0.0, 1.0));
                         }
                     }
-                    low = low.max(change(on[2]).min(change(on[3])));
+                    if let Some([a, b]) = own {
+                        low = low.max(change(a).min(change(b)));
+                    }
                 }
             }
             (high, low, at)
@@ -200,7 +218,7 @@ pub(crate) fn predict_veil(
     let la = fovea.luminance[best_k];
     VeilPrediction {
         high: best.0,
-        low: per_cell.iter().map(|c| c.1).fold(0.0, f64::max),
+        low: bounded.then(|| per_cell.iter().map(|c| c.1).fold(0.0, f64::max)),
         area: 100.0 * over as f64 / (fw * fh) as f64,
         la,
         ratio: if la > 0.0 { lv[best_k] / la } else { 0.0 },
@@ -217,7 +235,10 @@ pub(crate) fn veil_decision(p: &VeilPrediction, applied: bool, estimated: bool) 
         String::new()
     };
     let reason = if applied {
-        let low = if estimated { format!("at least {:.1} and ", p.low) } else { String::new() };
+        let low = match (estimated, p.low) {
+            (true, Some(low)) => format!("at least {low:.1} and "),
+            _ => String::new(),
+        };
         format!(
             "applied: the veil would change the picture by {low}up to {:.1} code values \
              ({how}where it adds {:.1}% to the local adaptation of {la:.3e} cd/m²), more than the \
@@ -258,45 +279,74 @@ pub(crate) struct Change {
 /// row is measured, so a skip rests on every pixel.
 pub(crate) const MEASURE_ROW_STRIDE: usize = 4;
 
-/// Compare `before` and `after` through the output path `m`: first on every
-/// [`MEASURE_ROW_STRIDE`]th row, then, unless that already shows a visible change, on all.
+/// Compare `before` and `after` through the output path `m()`, made when the first changed
+/// pixel needs it (an effect that changes nothing costs no output table): first on every
+/// [`MEASURE_ROW_STRIDE`]th row, then, unless that already shows a visible change, on the
+/// others (each row is measured once).
 /// `after(y)` gives the effect for row `y` (what it needs of the row computed once), whose
 /// value at column `x` for input `px` is the output: the changed picture need not exist as a
 /// whole. Returns the change and whether it comes from the sampled rows only.
 pub(crate) fn measure<F, R>(
     before: &Array3<f32>,
     after: F,
-    m: &PixelMap<'_>,
+    m: impl Fn() -> PixelMap + Sync,
     c: [f32; 3],
 ) -> (Change, bool)
 where
     F: Fn(usize) -> R + Sync,
     R: Fn(usize, [f32; 3]) -> [f32; 3],
 {
-    let quick = measure_rows(before, &after, m, c, MEASURE_ROW_STRIDE);
-    if quick.max_codes > VISIBLE_STEP_CODES {
-        return (quick, true);
+    let map = OnceLock::new();
+    let m = || map.get_or_init(&m);
+    let sampled = |y: usize| y % MEASURE_ROW_STRIDE == 0;
+    let quick = measure_rows(before, &after, &m, c, sampled);
+    let change = total(quick.iter(), MEASURE_ROW_STRIDE);
+    if change.max_codes > VISIBLE_STEP_CODES {
+        return (change, true);
     }
-    (measure_rows(before, &after, m, c, 1), false)
+    let rest = measure_rows(before, &after, &m, c, |y| !sampled(y));
+    // Every row in order, as one pass over all of them would see them.
+    let mut all: Vec<&(usize, RowChange)> = quick.iter().chain(&rest).collect();
+    all.sort_unstable_by_key(|r| r.0);
+    (total(all.into_iter(), 1), false)
 }
 
-/// [`measure`] over every `stride`th row; counts scaled to the whole picture.
-fn measure_rows<F, R>(
+/// One row's figures: largest change, pixels over the threshold, pixels touched, and the
+/// display value where the change is largest.
+type RowChange = (f64, usize, usize, f64);
+
+/// The [`Change`] of `rows` taken in order (the first of equal largest changes gives the
+/// display value); counts scaled by `stride` to the whole picture.
+fn total<'r>(rows: impl Iterator<Item = &'r (usize, RowChange)>, stride: usize) -> Change {
+    let mut out = Change { max_codes: 0.0, over: 0, touched: 0, at_value: 0.0 };
+    for (_, r) in rows {
+        out.over += r.1 * stride;
+        out.touched += r.2 * stride;
+        if r.0 > out.max_codes {
+            out.max_codes = r.0;
+            out.at_value = r.3;
+        }
+    }
+    out
+}
+
+/// The figures of the rows `pick` chooses, in increasing row order.
+fn measure_rows<'m, F, R>(
     before: &Array3<f32>,
     after: &F,
-    m: &PixelMap<'_>,
+    m: &(impl Fn() -> &'m PixelMap + Sync),
     c: [f32; 3],
-    stride: usize,
-) -> Change
+    pick: impl Fn(usize) -> bool + Sync,
+) -> Vec<(usize, RowChange)>
 where
     F: Fn(usize) -> R + Sync,
     R: Fn(usize, [f32; 3]) -> [f32; 3],
 {
-    let rows: Vec<(f64, usize, usize, f64)> = before
+    before
         .axis_iter(Axis(0))
         .into_par_iter()
         .enumerate()
-        .filter(|(y, _)| y % stride == 0)
+        .filter(|(y, _)| pick(*y))
         .map(|(y, b)| {
             let mut acc = (0.0f64, 0usize, 0usize, 0.0f64);
             let after = after(y);
@@ -307,6 +357,7 @@ where
                     continue;
                 }
                 acc.2 += 1;
+                let m = m();
                 let ob = m.map(pb, f64::from(pixel_luminance(pb, c)));
                 let oa = m.map(pa, f64::from(pixel_luminance(pa, c)));
                 let d = (0..3)
@@ -321,19 +372,9 @@ where
                     acc.3 = (0..3).map(|i| y[i] * f64::from(ob[i])).sum();
                 }
             }
-            acc
+            (y, acc)
         })
-        .collect();
-    let mut out = Change { max_codes: 0.0, over: 0, touched: 0, at_value: 0.0 };
-    for r in rows {
-        out.over += r.1 * stride;
-        out.touched += r.2 * stride;
-        if r.0 > out.max_codes {
-            out.max_codes = r.0;
-            out.at_value = r.3;
-        }
-    }
-    out
+        .collect()
 }
 
 /// Said of figures measured on some rows only.
@@ -365,7 +406,7 @@ mod tests {
     }
 
     /// Through a linear mapping where raw 0.1 (17.9 cd/m²) shows at display value 0.179.
-    fn with_probe(f: impl FnOnce(&PixelMap<'_>)) {
+    fn with_probe(f: impl FnOnce(&(dyn Fn() -> PixelMap + Sync))) {
         let display = DisplayRange::new(100.0, 100.0).unwrap();
         let mapping = crate::mapping::Mapping::Linear(
             vismatch_histogram::LinearOperator::with_scale(1.0, &display).unwrap(),
@@ -377,8 +418,7 @@ mod tests {
             primaries: vismatch_io::Primaries::SRGB,
             clip: crate::plan::GamutClip::TowardGrey(lum_out),
         };
-        let m = PixelMap::new(&mapping, &display, coef.iter().sum(), &output);
-        f(&m);
+        f(&|| PixelMap::new(&mapping, &display, coef.iter().sum(), &output));
     }
 
     fn px(a: &Array3<f32>, x: usize, y: usize) -> [f32; 3] {

@@ -9,12 +9,12 @@ use crate::display::IDENTITY;
 use crate::error::PipelineError;
 use crate::fovea::FovealImage;
 use crate::map_pass::PixelMap;
-use crate::mapping::{self, Mapping};
+use crate::mapping::{Curve, Mapping};
 use crate::picture::{Blur, FovealVeil, PendingVeil, Picture};
 use crate::plan::Plan;
 use crate::rules::Rules;
 use ndarray::Array3;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use vismatch_acuity::{AcuityBlur, AcuityFilter};
 use vismatch_color::MesopicPass;
 use vismatch_histogram::LogHistogram;
@@ -28,11 +28,14 @@ pub(crate) struct EffectContext<'a> {
     pub(crate) inputs: &'a HistogramInputs,
     /// Pixels per degree on the foveal grid (for the blur).
     pub(crate) ppd: Vec<f64>,
-    /// The tone curves [`EffectContext::mapping_for`] made, by their adaptation samples: the
+    /// The smallest positive and the largest pixel luminance, cd/m² (what the JND-preserving
+    /// fallback is built over, [`crate::mapping::choose`]).
+    pub(crate) pixels: Option<[f64; 2]>,
+    /// The tone curves [`EffectContext::curve_for`] made, by their adaptation samples: the
     /// acuity and colour analyses predict through the curve the veil's analysis already made
-    /// (the veiled or the unveiled samples), which with the JND-preserving fallback costs
-    /// milliseconds to build.
-    pub(crate) curves: Mutex<Vec<(Vec<f64>, Mapping)>>,
+    /// (the veiled or the unveiled samples), and the histogram stage maps with it, since with
+    /// the JND-preserving fallback a curve costs milliseconds to build.
+    pub(crate) curves: Mutex<Vec<(Vec<f64>, Arc<Curve>)>>,
 }
 
 /// Timings of one effect stage: time spent deciding, and the effect's own time when it runs.
@@ -133,45 +136,43 @@ impl EffectContext<'_> {
         )?)
     }
 
-    /// The tone curve the run would use with adaptation samples `la`: what the analysis maps
-    /// its predictions through.
-    pub(crate) fn mapping_for(&self, la: &[f64]) -> Result<Mapping, PipelineError> {
-        let same = |k: &[f64]| {
-            k.len() == la.len() && k.iter().zip(la).all(|(a, b)| a.to_bits() == b.to_bits())
-        };
-        let cached = self
-            .curves
-            .lock()
-            .ok()
-            .and_then(|c| c.iter().find(|(k, _)| same(k)).map(|(_, m)| m.clone()));
-        if let Some(m) = cached {
-            return Ok(m);
+    /// The tone curve the run would use with adaptation samples `la` (the histogram and the
+    /// mapping of [`crate::mapping::choose`]): what the analysis maps its predictions through,
+    /// made once per set of samples ([`EffectContext::curves`]).
+    pub(crate) fn curve_for(&self, la: &[f64]) -> Result<Arc<Curve>, PipelineError> {
+        if let Some(c) = self.known_curve(la) {
+            return Ok(c);
         }
-        let m = self.make_mapping(la)?;
-        if let Ok(mut c) = self.curves.lock() {
-            // The veil's two curves are all the later analyses can ask for again.
-            if c.len() == 2 {
-                c.remove(0);
-            }
-            c.push((la.to_vec(), m.clone()));
-        }
-        Ok(m)
-    }
-
-    /// [`EffectContext::mapping_for`] without the memo.
-    fn make_mapping(&self, la: &[f64]) -> Result<Mapping, PipelineError> {
         let spec = &self.rules.histogram;
         let hg: Option<LogHistogram> = match &self.config.precomputed_histogram {
             Some(rows) => Some(LogHistogram::from_precomputed(rows, spec)?),
             None => build_histogram(la, self.inputs, spec)?,
         };
-        let Some(hg) = hg else { return Ok(Mapping::Black) };
-        let p = self.plan;
-        Ok(mapping::choose(&hg, self.config, self.rules, &p.display, p.white_luminance())?.mapping)
+        let c = Arc::new(Curve::of(hg, self.config, self.rules, self.plan, self.pixels)?);
+        if let Ok(mut curves) = self.curves.lock() {
+            // The veil's two curves are all the later analyses and the histogram stage can
+            // ask for again.
+            if curves.len() == 2 {
+                curves.remove(0);
+            }
+            curves.push((la.to_vec(), Arc::clone(&c)));
+        }
+        Ok(c)
+    }
+
+    /// The curve [`EffectContext::curve_for`] made for adaptation samples `la`, if it did:
+    /// the histogram stage's own when `la` are the samples it maps with (the run's histogram
+    /// inputs, as the analysis counts them).
+    pub(crate) fn known_curve(&self, la: &[f64]) -> Option<Arc<Curve>> {
+        let same = |k: &[f64]| {
+            k.len() == la.len() && k.iter().zip(la).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        let curves = self.curves.lock().ok()?;
+        curves.iter().find(|(k, _)| same(k)).map(|(_, c)| Arc::clone(c))
     }
 
     /// The output path to 8-bit sRGB for `mapping` (whatever the run's own target).
-    pub(crate) fn srgb<'m>(&self, mapping: &'m Mapping) -> PixelMap<'m> {
+    pub(crate) fn srgb(&self, mapping: &Mapping) -> PixelMap {
         let p = self.plan;
         PixelMap::new(mapping, &p.display, p.white_luminance(), &p.srgb)
     }

@@ -139,40 +139,24 @@ fn map_one(
 
 /// The per-pixel part of [`map_picture`], shared with the scene analysis so
 /// that its predictions go through exactly the output path.
-pub(crate) struct PixelMap<'a> {
-    mapping: &'a Mapping,
-    ld_min: f64,
-    ld_max: f64,
+pub(crate) struct PixelMap {
     scale: PixelScale,
     mf: [[f32; 3]; 3],
     clip: GamutClip,
 }
 
-impl<'a> PixelMap<'a> {
+impl PixelMap {
     /// `mapping` on `display` to `output`, for a picture whose raw white is `white` cd/m².
     pub(crate) fn new(
-        mapping: &'a Mapping,
+        mapping: &Mapping,
         display: &DisplayRange,
         white: f64,
         output: &OutputSpace,
     ) -> Self {
         PixelMap {
-            mapping,
-            ld_min: display.ld_min(),
-            ld_max: display.ld_max(),
             scale: PixelScale::new(mapping, display, white, false),
             mf: output.matrix.map(|r| r.map(to_f32)),
             clip: output.clip,
-        }
-    }
-
-    /// Display-relative value of world luminance `lw` (0 for no light).
-    #[inline]
-    pub(crate) fn display_value(&self, lw: f64) -> f64 {
-        if lw > 0.0 {
-            self.mapping.display_value(lw, self.ld_min, self.ld_max)
-        } else {
-            0.0
         }
     }
 

@@ -130,6 +130,30 @@ impl OperatorKind {
 /// outside it keep the curve's end values.
 pub const JND_WORLD_RANGE: [f64; 2] = [1e-9, 1e10];
 
+/// How far beyond the luminances of the histogram and of the pixels (either way, a factor) the
+/// JND-preserving fallback is built: room for what the effects do to a pixel's luminance (the
+/// veil adds to it, the blur and the colour loss mix it with its neighbours' and its scotopic
+/// grey). Beyond it the curve is flat, as beyond [`JND_WORLD_RANGE`]; within it, it is the
+/// curve over the whole [`JND_WORLD_RANGE`] ([`JndPreserving::within`]).
+pub const JND_MARGIN: f64 = 1e4;
+
+/// The smallest positive and the largest luminance of `lum` (cd/m²), `stats_min` its smallest
+/// when known (a pass over `lum` only finds the smallest positive when that is 0); `None` when
+/// no luminance is positive.
+pub(crate) fn luminance_span(lum: &[f32], stats_min: f64, stats_max: f64) -> Option<[f64; 2]> {
+    use rayon::prelude::*;
+    if !(stats_max > 0.0) {
+        return None;
+    }
+    let lo = if stats_min > 0.0 {
+        stats_min
+    } else {
+        let m = lum.par_iter().copied().filter(|&l| l > 0.0).reduce(|| f32::INFINITY, f32::min);
+        f64::from(m)
+    };
+    (lo.is_finite() && lo > 0.0 && stats_max.is_finite()).then_some([lo, stats_max])
+}
+
 /// What [`choose`] chose, with its facts and its reason.
 #[derive(Clone, Debug)]
 pub struct MappingChoice {
@@ -147,13 +171,16 @@ pub struct MappingChoice {
 
 /// The histogram adjustment, or the linear operator where it is asked for or the scene needs
 /// no compression (DESIGN §1.8, §1.11). `white` is the luminance of raw white, cd/m² (for
-/// `--exposure`).
+/// `--exposure`); `pixels` the smallest positive and the largest luminance of the pixels to be
+/// mapped, cd/m², when known: the JND-preserving fallback is built over them and the
+/// histogram's, [`JND_MARGIN`] wider, rather than over all of [`JND_WORLD_RANGE`].
 pub fn choose(
     histogram: &LogHistogram,
     config: &Config,
     rules: &Rules,
     display: &DisplayRange,
     white: f64,
+    pixels: Option<[f64; 2]>,
 ) -> Result<MappingChoice, PipelineError> {
     let display = *display;
     let log_average = histogram.log_average().unwrap_or(1.0);
@@ -184,7 +211,11 @@ pub fn choose(
             return linear(decision + ": linear operator", true, iterations);
         }
         let range = [JND_WORLD_RANGE[0].min(lw_lo), JND_WORLD_RANGE[1].max(lw_hi)];
-        let curve = JndPreserving::new(log_average, range, &display, &ratio)?;
+        let needed = match pixels {
+            Some([lo, hi]) => [lo.min(lw_lo) / JND_MARGIN, hi.max(lw_hi) * JND_MARGIN],
+            None => range,
+        };
+        let curve = JndPreserving::within(log_average, range, needed, &display, &ratio)?;
         let decision = decision
             + ": the curve that keeps every level's JND count (dLd/ΔLt(Ld) = dLw/ΔLt(Lw)), \
                anchored where Ward's factor maps the log-average";
@@ -261,7 +292,10 @@ pub(crate) struct MappingStage {
 
 /// The histogram stage (§4): the histogram of the adaptation luminances `la` (veil included)
 /// — precomputed when given, the counting stage's when no veil changed them — and the mapping
-/// [`choose`] makes of it.
+/// [`choose`] makes of it; or `known`, what the `auto` analysis already made of the same
+/// luminances and inputs ([`crate::context::EffectContext::known_curve`]): never built twice.
+/// `pixels` as [`choose`] takes it.
+#[allow(clippy::too_many_arguments, reason = "the stage's inputs, each a different kind")]
 pub(crate) fn stage(
     config: &Config,
     rules: &Rules,
@@ -269,31 +303,67 @@ pub(crate) fn stage(
     la: &[f64],
     counted: &Counted,
     veiled: bool,
+    pixels: Option<[f64; 2]>,
+    known: Option<&Curve>,
 ) -> Result<MappingStage, PipelineError> {
-    // pcond counts fresh point samples after the veil.
-    let inputs = counted.after_veil.as_ref().unwrap_or(&counted.inputs);
     let t = Instant::now();
     let mut decisions = Vec::new();
-    let histogram = if let Some(rows) = &config.precomputed_histogram {
-        decisions.push(format!("histogram: {} precomputed bins given", rows.len()));
-        Some(LogHistogram::from_precomputed(rows, &rules.histogram)?)
-    } else if veiled {
-        build_histogram(la, inputs, &rules.histogram)?
-    } else {
-        counted.before_effects.clone()
+    if config.precomputed_histogram.as_ref().is_some() {
+        let n = config.precomputed_histogram.as_ref().map_or(0, Vec::len);
+        decisions.push(format!("histogram: {n} precomputed bins given"));
+    }
+    let curve = match known {
+        Some(c) => c.clone(),
+        None => {
+            // pcond counts fresh point samples after the veil.
+            let inputs = counted.after_veil.as_ref().unwrap_or(&counted.inputs);
+            let histogram = if let Some(rows) = &config.precomputed_histogram {
+                Some(LogHistogram::from_precomputed(rows, &rules.histogram)?)
+            } else if veiled {
+                build_histogram(la, inputs, &rules.histogram)?
+            } else {
+                counted.before_effects.clone()
+            };
+            Curve::of(histogram, config, rules, plan, pixels)?
+        }
     };
-    let choice = match &histogram {
-        Some(hg) => choose(hg, config, rules, &plan.display, plan.white_luminance())?,
-        // Below the visibility floor, or (pcond's rules) all above its 10⁷ cd/m² top.
-        None => MappingChoice {
-            mapping: Mapping::Black,
-            linear_fallback: false,
-            iterations: 0,
-            decision: "no sample lies inside the histogram's range (above its visibility floor \
-                       and, under pcond's rules, below its 1e7 cd/m² top): the picture is black"
-                .to_string(),
-        },
-    };
-    decisions.push(choice.decision.clone());
+    decisions.push(curve.choice.decision.clone());
+    let Curve { histogram, choice } = curve;
     Ok(MappingStage { histogram, choice, decisions, ms: ms_since(t) })
+}
+
+/// An adaptation histogram and the mapping [`choose`] makes of it.
+#[derive(Clone)]
+pub(crate) struct Curve {
+    /// The histogram (`None`: nothing inside its range).
+    pub(crate) histogram: Option<LogHistogram>,
+    /// The mapping chosen.
+    pub(crate) choice: MappingChoice,
+}
+
+impl Curve {
+    /// The mapping of `histogram` for the run (black without one); `pixels` as [`choose`]
+    /// takes it.
+    pub(crate) fn of(
+        histogram: Option<LogHistogram>,
+        config: &Config,
+        rules: &Rules,
+        plan: &Plan,
+        pixels: Option<[f64; 2]>,
+    ) -> Result<Self, PipelineError> {
+        let choice = match &histogram {
+            Some(hg) => choose(hg, config, rules, &plan.display, plan.white_luminance(), pixels)?,
+            // Below the visibility floor, or (pcond's rules) all above its 10⁷ cd/m² top.
+            None => MappingChoice {
+                mapping: Mapping::Black,
+                linear_fallback: false,
+                iterations: 0,
+                decision: "no sample lies inside the histogram's range (above its visibility \
+                           floor and, under pcond's rules, below its 1e7 cd/m² top): the picture \
+                           is black"
+                    .to_string(),
+            },
+        };
+        Ok(Curve { histogram, choice })
+    }
 }

@@ -53,7 +53,12 @@ pub fn run(
     through_effects(pic, config, target, opts, |e, picture| {
         // Histogram of the adaptation (veil included) and the mapping (§4).
         let veiled = e.effects.veil.applied;
-        let m = mapping::stage(config, e.rules, e.plan, &e.fovea.luminance, e.counted, veiled)?;
+        let la = &e.fovea.luminance;
+        // The analysis's own curve of these samples, when it made one (never built twice).
+        let known = e.counted.after_veil.is_none().then(|| e.ctx.known_curve(la)).flatten();
+        let (plan, pixels) = (e.plan, e.ctx.pixels);
+        let m =
+            mapping::stage(config, e.rules, plan, la, e.counted, veiled, pixels, known.as_deref())?;
         // The map pass, with the blur and the colour loss fused in (DESIGN §1.10-1.12).
         let written = picture.written_ms;
         let (pixels, map_ms) =
@@ -75,6 +80,8 @@ pub fn decide_effects(pic: HdrPicture, config: &Config) -> Result<EffectsPlan, P
 /// What the stages up to the effects made, for the stages after them.
 struct Effected<'a> {
     rules: &'a Rules,
+    /// What the effects used, with the analysis's tone curves.
+    ctx: &'a EffectContext<'a>,
     plan: &'a Plan,
     census: Census,
     stats: LuminanceStats,
@@ -107,6 +114,7 @@ fn through_effects<T>(
     });
     // What the histogram counts, and pcond's up-front decisions.
     let counted = counting::stage(config, &rules, &plan, &census.lum, &fovea)?;
+    let pixels = mapping::luminance_span(&census.lum, census.stats.min, census.stats.max);
     drop(census.lum); // the map pass computes each pixel's own luminance
     let ppd = pixels_per_degree(&plan.view, plan.width, plan.height, size.0, size.1);
     let inputs = &counted.inputs;
@@ -116,6 +124,7 @@ fn through_effects<T>(
         plan: &plan,
         inputs,
         ppd,
+        pixels,
         curves: Default::default(),
     };
     let up = counted.upfront.as_ref();
@@ -138,6 +147,7 @@ fn through_effects<T>(
     then(
         Effected {
             rules: &rules,
+            ctx: &ctx,
             plan: &plan,
             census: census.census,
             stats: census.stats,

@@ -86,13 +86,15 @@ pub(crate) fn decide_veil(
 ) -> Result<(EffectDecision, Option<FovealVeil>), PipelineError> {
     let params = ctx.rules.veil;
     let colors = fovea.colors();
-    let off = ctx.mapping_for(&fovea.luminance)?;
+    let off = ctx.curve_for(&fovea.luminance)?;
     let predict = |veil: &[[f32; 3]], spread: f64| -> Result<_, PipelineError> {
         let adapted = vismatch_glare::adapt(&colors, veil, &params)?;
         let mut veiled = fovea.clone();
         veiled.set_colors(&adapted, ctx.plan.coef);
-        let on = ctx.mapping_for(&veiled.luminance)?;
-        let curves = VeilCurves { off: ctx.srgb(&off), on: ctx.srgb(&on) };
+        let on = ctx.curve_for(&veiled.luminance)?;
+        let d = &ctx.plan.display;
+        let (off, on) = (&off.choice.mapping, &on.choice.mapping);
+        let curves = VeilCurves { off, on, ld: (d.ld_min(), d.ld_max()) };
         Ok(analysis::predict_veil(
             fovea,
             stats,
@@ -119,7 +121,7 @@ pub(crate) fn decide_veil(
         if p.high <= VISIBLE_STEP_CODES {
             return Ok((analysis::veil_decision(&p, false, true), None));
         }
-        if p.low > VISIBLE_STEP_CODES {
+        if p.low.is_some_and(|low| low > VISIBLE_STEP_CODES) {
             return Ok((analysis::veil_decision(&p, true, true), None));
         }
     }
