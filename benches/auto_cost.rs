@@ -43,5 +43,9 @@ fn auto_cost(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, auto_cost);
-criterion_main!(benches);
+#[allow(missing_docs, reason = "criterion's macros generate undocumented items")]
+mod group {
+    use super::*;
+    criterion_group!(benches, auto_cost);
+}
+criterion_main!(group::benches);

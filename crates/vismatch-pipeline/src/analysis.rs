@@ -110,7 +110,7 @@ impl VeilCurves<'_> {
     /// saturation and clamping: a channel `sat` times brighter shows (value · sat) clamped to
     /// [0, 1].
     fn display_of(&self, m: &Mapping, l: f64) -> f64 {
-        if !(l > 0.0) {
+        if l.is_nan() || l <= 0.0 {
             return 0.0;
         }
         m.display_value(l, self.ld.0, self.ld.1)
@@ -298,7 +298,7 @@ where
 {
     let map = OnceLock::new();
     let m = || map.get_or_init(&m);
-    let sampled = |y: usize| y % MEASURE_ROW_STRIDE == 0;
+    let sampled = |y: usize| y.is_multiple_of(MEASURE_ROW_STRIDE);
     let quick = measure_rows(before, &after, &m, c, sampled);
     let change = total(quick.iter(), MEASURE_ROW_STRIDE);
     if change.max_codes > VISIBLE_STEP_CODES {

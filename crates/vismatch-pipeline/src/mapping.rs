@@ -142,7 +142,7 @@ pub const JND_MARGIN: f64 = 1e4;
 /// no luminance is positive.
 pub(crate) fn luminance_span(lum: &[f32], stats_min: f64, stats_max: f64) -> Option<[f64; 2]> {
     use rayon::prelude::*;
-    if !(stats_max > 0.0) {
+    if stats_max.is_nan() || stats_max <= 0.0 {
         return None;
     }
     let lo = if stats_min > 0.0 {
