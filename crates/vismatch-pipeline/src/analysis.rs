@@ -181,7 +181,13 @@ pub(crate) fn predict_veil(
             let probes = if l0.to_bits() == l1.to_bits() { 1 } else { VEIL_PROBES };
             for p in 0..probes {
                 let t = p as f64 / (VEIL_PROBES - 1) as f64;
-                let l = if l0 > 0.0 { l0 * (l1 / l0).powf(t) } else { l1 * t };
+                // x^0 = 1 and x^1 = x exactly: the ends need no power.
+                let l = match (l0 > 0.0, p) {
+                    (true, 0) => l0,
+                    (true, p) if p + 1 == VEIL_PROBES => l0 * (l1 / l0),
+                    (true, _) => l0 * (l1 / l0).powf(t),
+                    (false, _) => l1 * t,
+                };
                 // Each luminance through each tone curve once (the curves cost a logarithm
                 // and an exponential; the channel's saturation only scales the result).
                 let off = curves.display_of(curves.off, l);
