@@ -78,13 +78,9 @@ fn acuity_paper<'p>(
     let tb = Instant::now();
     let blur = ctx.blur(fovea, pixels)?;
     let blur_ms = ms_since(tb);
-    let curve = ctx.curve_for(&fovea.luminance)?;
-    let (change, sampled) = analysis::measure(
-        pixels,
-        |y| blur.row(y),
-        || ctx.srgb(&curve.choice.mapping),
-        ctx.coef_f32(),
-    );
+    let made = ctx.curve_for(&fovea.luminance)?;
+    let (change, sampled) =
+        analysis::measure(pixels, |y| blur.row(y), || ctx.srgb_of(&made), ctx.coef_f32());
     let total_ms = ms_since(t);
     let applied = change.max_codes > VISIBLE_STEP_CODES;
     let (view_share, visible) =

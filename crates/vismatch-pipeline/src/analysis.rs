@@ -29,7 +29,6 @@ use crate::map_pass::PixelMap;
 use crate::mapping::Mapping;
 use ndarray::{Array3, Axis};
 use rayon::prelude::*;
-use std::sync::OnceLock;
 use vismatch_core::cast::{floor_index, to_f32};
 use vismatch_histogram::DisplayRange;
 
@@ -285,25 +284,24 @@ pub(crate) struct Change {
 /// row is measured, so a skip rests on every pixel.
 pub(crate) const MEASURE_ROW_STRIDE: usize = 4;
 
-/// Compare `before` and `after` through the output path `m()`, made when the first changed
-/// pixel needs it (an effect that changes nothing costs no output table): first on every
+/// Compare `before` and `after` through the output path `m()`, asked for when the first
+/// changed pixel needs it (made then, once: an effect that changes nothing costs no output
+/// table, [`crate::context::EffectContext::srgb_of`]): first on every
 /// [`MEASURE_ROW_STRIDE`]th row, then, unless that already shows a visible change, on the
 /// others (each row is measured once).
 /// `after(y)` gives the effect for row `y` (what it needs of the row computed once), whose
 /// value at column `x` for input `px` is the output: the changed picture need not exist as a
 /// whole. Returns the change and whether it comes from the sampled rows only.
-pub(crate) fn measure<F, R>(
+pub(crate) fn measure<'m, F, R>(
     before: &Array3<f32>,
     after: F,
-    m: impl Fn() -> PixelMap + Sync,
+    m: impl Fn() -> &'m PixelMap + Sync,
     c: [f32; 3],
 ) -> (Change, bool)
 where
     F: Fn(usize) -> R + Sync,
     R: Fn(usize, [f32; 3]) -> [f32; 3],
 {
-    let map = OnceLock::new();
-    let m = || map.get_or_init(&m);
     let sampled = |y: usize| y.is_multiple_of(MEASURE_ROW_STRIDE);
     let quick = measure_rows(before, &after, &m, c, sampled);
     let change = total(quick.iter(), MEASURE_ROW_STRIDE);
@@ -412,7 +410,7 @@ mod tests {
     }
 
     /// Through a linear mapping where raw 0.1 (17.9 cd/m²) shows at display value 0.179.
-    fn with_probe(f: impl FnOnce(&(dyn Fn() -> PixelMap + Sync))) {
+    fn with_probe(f: impl for<'a> FnOnce(&'a (dyn Fn() -> &'a PixelMap + Sync + 'a))) {
         let display = DisplayRange::new(100.0, 100.0).unwrap();
         let mapping = crate::mapping::Mapping::Linear(
             vismatch_histogram::LinearOperator::with_scale(1.0, &display).unwrap(),
@@ -424,7 +422,8 @@ mod tests {
             primaries: vismatch_io::Primaries::SRGB,
             clip: crate::plan::GamutClip::TowardGrey(lum_out),
         };
-        f(&|| PixelMap::new(&mapping, &display, coef.iter().sum(), &output));
+        let lazy = std::sync::OnceLock::new();
+        f(&|| lazy.get_or_init(|| PixelMap::new(&mapping, &display, coef.iter().sum(), &output)));
     }
 
     fn px(a: &Array3<f32>, x: usize, y: usize) -> [f32; 3] {

@@ -67,14 +67,14 @@ fn color_paper<'p>(
     let (h, w, _) = pixels.dim();
     let pass = ctx.mesopic(fovea, h, w)?;
     let color_ms = ms_since(tc);
-    let curve = ctx.curve_for(&fovea.luminance)?;
+    let made = ctx.curve_for(&fovea.luminance)?;
     let (change, sampled): (analysis::Change, bool) = analysis::measure(
         pixels,
         |y| {
             let row = pass.row(y);
             move |x, px| pass.pixel(row, x, px)
         },
-        || ctx.srgb(&curve.choice.mapping),
+        || ctx.srgb_of(&made),
         ctx.coef_f32(),
     );
     let applied = change.max_codes > VISIBLE_STEP_CODES;

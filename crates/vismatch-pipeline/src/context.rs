@@ -14,7 +14,7 @@ use crate::picture::{Blur, FovealVeil, PendingVeil, Picture};
 use crate::plan::Plan;
 use crate::rules::Rules;
 use ndarray::Array3;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 use vismatch_acuity::{AcuityBlur, AcuityFilter};
 use vismatch_color::MesopicPass;
 use vismatch_histogram::LogHistogram;
@@ -35,7 +35,15 @@ pub(crate) struct EffectContext<'a> {
     /// acuity and colour analyses predict through the curve the veil's analysis already made
     /// (the veiled or the unveiled samples), and the histogram stage maps with it, since with
     /// the JND-preserving fallback a curve costs milliseconds to build.
-    pub(crate) curves: Mutex<Vec<(Vec<f64>, Arc<Curve>)>>,
+    pub(crate) curves: Mutex<Vec<(Vec<f64>, Arc<Made>)>>,
+}
+
+/// A tone curve the analysis made, and its 8-bit output path once a measurement needed it
+/// (the acuity's and the colour's measure the same curve's).
+pub(crate) struct Made {
+    /// The histogram and its mapping.
+    pub(crate) curve: Curve,
+    srgb: OnceLock<PixelMap>,
 }
 
 /// Timings of one effect stage: time spent deciding, and the effect's own time when it runs.
@@ -139,7 +147,7 @@ impl EffectContext<'_> {
     /// The tone curve the run would use with adaptation samples `la` (the histogram and the
     /// mapping of [`crate::mapping::choose`]): what the analysis maps its predictions through,
     /// made once per set of samples ([`EffectContext::curves`]).
-    pub(crate) fn curve_for(&self, la: &[f64]) -> Result<Arc<Curve>, PipelineError> {
+    pub(crate) fn curve_for(&self, la: &[f64]) -> Result<Arc<Made>, PipelineError> {
         if let Some(c) = self.known_curve(la) {
             return Ok(c);
         }
@@ -148,7 +156,8 @@ impl EffectContext<'_> {
             Some(rows) => Some(LogHistogram::from_precomputed(rows, spec)?),
             None => build_histogram(la, self.inputs, spec)?,
         };
-        let c = Arc::new(Curve::of(hg, self.config, self.rules, self.plan, self.pixels)?);
+        let curve = Curve::of(hg, self.config, self.rules, self.plan, self.pixels)?;
+        let c = Arc::new(Made { curve, srgb: OnceLock::new() });
         if let Ok(mut curves) = self.curves.lock() {
             // The veil's two curves are all the later analyses and the histogram stage can
             // ask for again.
@@ -163,7 +172,7 @@ impl EffectContext<'_> {
     /// The curve [`EffectContext::curve_for`] made for adaptation samples `la`, if it did:
     /// the histogram stage's own when `la` are the samples it maps with (the run's histogram
     /// inputs, as the analysis counts them).
-    pub(crate) fn known_curve(&self, la: &[f64]) -> Option<Arc<Curve>> {
+    pub(crate) fn known_curve(&self, la: &[f64]) -> Option<Arc<Made>> {
         let same = |k: &[f64]| {
             k.len() == la.len() && k.iter().zip(la).all(|(a, b)| a.to_bits() == b.to_bits())
         };
@@ -175,6 +184,11 @@ impl EffectContext<'_> {
     pub(crate) fn srgb(&self, mapping: &Mapping) -> PixelMap {
         let p = self.plan;
         PixelMap::new(mapping, &p.display, p.white_luminance(), &p.srgb)
+    }
+
+    /// The output path to 8-bit sRGB of the curve `made`, made once.
+    pub(crate) fn srgb_of<'c>(&self, made: &'c Made) -> &'c PixelMap {
+        made.srgb.get_or_init(|| self.srgb(&made.curve.choice.mapping))
     }
 
     /// The coefficients as the per-pixel luminance uses them.

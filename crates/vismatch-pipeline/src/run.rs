@@ -57,8 +57,8 @@ pub fn run(
         // The analysis's own curve of these samples, when it made one (never built twice).
         let known = e.counted.after_veil.is_none().then(|| e.ctx.known_curve(la)).flatten();
         let (plan, pixels) = (e.plan, e.ctx.pixels);
-        let m =
-            mapping::stage(config, e.rules, plan, la, e.counted, veiled, pixels, known.as_deref())?;
+        let known = known.as_deref().map(|m| &m.curve);
+        let m = mapping::stage(config, e.rules, plan, la, e.counted, veiled, pixels, known)?;
         // The map pass, with the blur and the colour loss fused in (DESIGN §1.10-1.12).
         let written = picture.written_ms;
         let (pixels, map_ms) =

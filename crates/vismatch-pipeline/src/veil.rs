@@ -93,7 +93,7 @@ pub(crate) fn decide_veil(
         veiled.set_colors(&adapted, ctx.plan.coef);
         let on = ctx.curve_for(&veiled.luminance)?;
         let d = &ctx.plan.display;
-        let (off, on) = (&off.choice.mapping, &on.choice.mapping);
+        let (off, on) = (&off.curve.choice.mapping, &on.curve.choice.mapping);
         let curves = VeilCurves { off, on, ld: (d.ld_min(), d.ld_max()) };
         Ok(analysis::predict_veil(
             fovea,
