@@ -59,6 +59,15 @@ fn timed(exe: &Path, input: &Path, out: &Path, args: &[&str]) -> (f64, Run) {
     best.expect("at least one run")
 }
 
+/// The command-line flag of an effect of the report.
+fn flag(effect: &str) -> &'static str {
+    match effect {
+        "veil" => "--veil",
+        "acuity" => "--acuity",
+        _ => "--color",
+    }
+}
+
 /// "on 32.1" / "off 0.72" for each effect of a paper-mode report; "on" / "off" for pcond's.
 fn decisions(report: &serde_json::Value) -> String {
     EFFECTS
@@ -113,9 +122,10 @@ fn main() {
     }
     println!(
         "| scene | kind | vismatch `auto`: veil · acuity · colour (predicted codes) | pcond's rules \
-         | `auto` ms (analysis) | all on ms | saved | pixels >1 code apart | max apart |"
+         | `auto` ms (analysis) | its effects forced ms | `auto` ÷ forced | all on ms | saved \
+         | pixels >1 code apart | max apart |"
     );
-    println!("|---|---|---|---|---:|---:|---:|---:|---:|");
+    println!("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|");
     for (name, kind, path) in &scenes {
         let out = dir.path().join(name);
         let (t_auto, auto) = timed(&exe, path, &out.with_file_name(format!("{name}-auto")), &[]);
@@ -123,13 +133,24 @@ fn main() {
         let (t_on, on) = timed(&exe, path, &out.with_file_name(format!("{name}-on")), &on_args);
         let pcond =
             run(&exe, path, &out.with_file_name(format!("{name}-pcond")), &["--compat", "pcond"]);
+        // The effects `auto` applied forced on, the others off: what `auto` costs beyond them.
+        let forced_args: Vec<&str> = EFFECTS
+            .iter()
+            .flat_map(|e| {
+                let on = auto.report["effects"][*e]["applied"].as_bool().unwrap_or(false);
+                [flag(e), if on { "on" } else { "off" }]
+            })
+            .collect();
+        let (t_forced, _) =
+            timed(&exe, path, &out.with_file_name(format!("{name}-forced")), &forced_args);
         let (over, max) = difference(&auto.rgb, &on.rgb);
         let analysis = auto.report["timings_ms"]["analysis"].as_f64().unwrap_or(0.0);
         println!(
-            "| {name} | {kind} | {} | {} | {t_auto:.1} ({analysis:.1}) | {t_on:.1} | {:.0}% | \
-             {over:.3}% | {max} |",
+            "| {name} | {kind} | {} | {} | {t_auto:.1} ({analysis:.1}) | {t_forced:.1} | \
+             {:.2} | {t_on:.1} | {:.0}% | {over:.3}% | {max} |",
             decisions(&auto.report),
             decisions(&pcond.report),
+            t_auto / t_forced,
             100.0 * (t_on - t_auto) / t_on
         );
     }
