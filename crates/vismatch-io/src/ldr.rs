@@ -10,6 +10,7 @@ use vismatch_core::cast::to_f32;
 use crate::error::{invalid_argument, unsupported, IoError};
 use crate::limits::zeroed;
 use crate::options::PngCompression;
+use crate::png_data;
 
 /// The sRGB transfer function (IEC 61966-2-1), from linear light to the encoded value.
 ///
@@ -67,7 +68,7 @@ struct Lut8 {
     /// Bit pattern of the first bucket: the bucket holding the code-1 threshold.
     base: u32,
     /// The code at the start of each bucket of `1 << BUCKET_SHIFT` consecutive f32 bit
-    /// patterns, from `base` to 1.0.
+    /// patterns, from `base` to 1.0, and 255 for the bucket that starts at 1.0.
     buckets: Vec<u8>,
 }
 
@@ -93,7 +94,7 @@ fn lut_8() -> &'static Lut8 {
         }
         let base = thresholds[0].to_bits() >> BUCKET_SHIFT << BUCKET_SHIFT;
         let end = 1.0f32.to_bits();
-        let buckets = (base..end)
+        let buckets = (base..=end)
             .step_by(1 << BUCKET_SHIFT)
             .map(|b| {
                 let start = f32::from_bits(b);
@@ -110,22 +111,18 @@ fn code_8(x: f32) -> u8 {
     code_8_with(lut_8(), x)
 }
 
+/// Branch-free, so that the codes of a picture's mixed bright and dark pixels cost no
+/// mispredicted branches: the clamp sends NaN and negatives to 0 (`max` returns the non-NaN
+/// operand; the sign bit is cleared for −0), the bucket below the first threshold starts at
+/// code 0 and the extra bucket at 1.0 at code 255, and a bucket holds at most one threshold.
 #[inline]
 fn code_8_with(lut: &Lut8, x: f32) -> u8 {
-    // Below the first threshold, negative or NaN.
-    if x.is_nan() || x < lut.thresholds[0] {
-        return 0;
-    }
-    if x >= 1.0 {
-        return u8::MAX;
-    }
-    // x ∈ [thresholds[0], 1): positive, so its bit pattern orders like its value.
-    let i = usize::try_from((x.to_bits() - lut.base) >> BUCKET_SHIFT).unwrap_or(0);
-    let mut c = lut.buckets.get(i).copied().unwrap_or(u8::MAX);
-    while x >= lut.thresholds[usize::from(c)] {
-        c += 1;
-    }
-    c
+    #[expect(clippy::manual_clamp, reason = "clamp keeps NaN; max(0.0) turns it into 0")]
+    let x = x.max(0.0).min(1.0);
+    let bits = x.to_bits() & 0x7fff_ffff;
+    let i = usize::try_from(bits.saturating_sub(lut.base) >> BUCKET_SHIFT).unwrap_or(0);
+    let c = lut.buckets.get(i).copied().unwrap_or(u8::MAX);
+    c + u8::from(x >= lut.thresholds[usize::from(c)])
 }
 
 /// The 16-bit sRGB code of linear `x` (NaN and negatives → 0, ≥ 1 → 65535).
@@ -163,7 +160,8 @@ fn dims(width: usize, height: usize, limit: u32, what: &str) -> Result<(u32, u32
     }
 }
 
-/// Writes an sRGB PNG with the sRGB, gAMA and cHRM chunks, 8 or 16 bits a channel.
+/// Writes an sRGB PNG with the sRGB, gAMA and cHRM chunks, 8 or 16 bits a channel, its image
+/// data coded, filtered and compressed in parallel bands (`png_data`).
 pub(crate) fn write_png<W: Write>(
     w: W,
     flat: &[f32],
@@ -172,7 +170,23 @@ pub(crate) fn write_png<W: Write>(
     depth: u8,
     compression: PngCompression,
 ) -> Result<(), IoError> {
+    write_png_in_bands(w, flat, width, height, depth, compression, png_data::BAND_BYTES)
+}
+
+/// [`write_png`] with bands of about `band_bytes` raw bytes (the tests make them small).
+pub(crate) fn write_png_in_bands<W: Write>(
+    w: W,
+    flat: &[f32],
+    width: usize,
+    height: usize,
+    depth: u8,
+    compression: PngCompression,
+    band_bytes: usize,
+) -> Result<(), IoError> {
     let (pw, ph) = dims(width, height, u32::MAX >> 1, "PNG")?;
+    if flat.len() != width * height * 3 {
+        return Err(invalid_argument("pixel buffer size"));
+    }
     let mut enc = png::Encoder::new(w, pw, ph);
     enc.set_color(png::ColorType::Rgb);
     enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
@@ -183,23 +197,33 @@ pub(crate) fn write_png<W: Write>(
         (0.30, 0.60),
         (0.15, 0.06),
     ));
-    match compression {
-        PngCompression::Fast => enc.set_compression(png::Compression::Fast),
-        PngCompression::Balanced => {
-            enc.set_deflate_compression(png::DeflateCompression::Level(3));
-            enc.set_filter(png::Filter::Adaptive);
-        }
-        PngCompression::Best => enc.set_compression(png::Compression::High),
-    }
-    let bytes: Vec<u8> = if depth == 16 {
-        codes(flat, code_16)?.iter().flat_map(|v| v.to_be_bytes()).collect()
-    } else {
-        codes_8(flat)?
-    };
     enc.set_depth(if depth == 16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
+    let zlib = png_data::zlib_stream(flat, width, depth, compression, band_bytes)?;
     let mut writer = enc.write_header().map_err(from_png)?;
-    writer.write_image_data(&bytes).map_err(from_png)?;
+    // The png crate's own IDAT size limit (a chunk's length must fit an i32).
+    for chunk in zlib.chunks(i32::MAX as usize) {
+        writer.write_chunk(png::chunk::IDAT, chunk).map_err(from_png)?;
+    }
     writer.finish().map_err(from_png)
+}
+
+/// Appends the 8-bit codes, or the big-endian 16-bit codes, of `flat` to `out` (one thread:
+/// the PNG bands call it in parallel).
+pub(crate) fn encode_codes(flat: &[f32], depth: u8, out: &mut Vec<u8>) -> Result<(), IoError> {
+    let start = out.len();
+    let bytes = if depth == 16 { flat.len() * 2 } else { flat.len() };
+    out.try_reserve_exact(bytes).map_err(|_| unsupported("PNG band too large to hold"))?;
+    out.resize(start + bytes, 0);
+    let dest = &mut out[start..];
+    if depth == 16 {
+        for (o, &v) in dest.chunks_exact_mut(2).zip(flat) {
+            o.copy_from_slice(&code_16(v).to_be_bytes());
+        }
+    } else {
+        let lut = lut_8();
+        dest.iter_mut().zip(flat).for_each(|(o, &v)| *o = code_8_with(lut, v));
+    }
+    Ok(())
 }
 
 /// Writes a baseline JPEG (8 bits, sRGB) at `quality` (1..=100).

@@ -46,6 +46,7 @@ mod limits;
 mod openexr;
 mod options;
 mod pfm;
+mod png_data;
 mod primaries;
 mod radiance;
 mod rgbe;

@@ -224,3 +224,36 @@ fn output_format_from_extension() {
         "ldr"
     );
 }
+
+#[test]
+fn png_in_several_bands_decodes_to_the_tiff_pixels() {
+    // 1100 x 700 pixels: 2.3 MB of 8-bit data, 4.6 MB of 16-bit, several of the PNG
+    // writer's parallel bands; flat areas, ramps and noise, values past 1 and below 0.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut x = 0x9e37_79b9_7f4a_7c15u64;
+    let pixels = Array3::from_shape_fn((700, 1100, 3), |(r, c, ch)| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        match (r / 100 + c / 150) % 4 {
+            0 => 0.25,
+            1 => (x >> 40) as f32 / (1u64 << 23) as f32 - 0.2,
+            _ => (r * 1100 + c) as f32 / 770_000.0 * (1.0 + ch as f32 * 0.1),
+        }
+    });
+    for depth in [8, 16] {
+        let tiff = dir.path().join(format!("{depth}.tif"));
+        let opts = WriteOptions { depth: Some(depth), ..WriteOptions::default() };
+        write_picture(&tiff, pixels.view(), OutputFormat::Tiff, &opts).expect("writes TIFF");
+        let want = image::open(&tiff).expect("decodes TIFF").into_rgb16().into_raw();
+        for png_compression in
+            [PngCompression::Fast, PngCompression::Balanced, PngCompression::Best]
+        {
+            let png = dir.path().join(format!("{depth}-{png_compression:?}.png"));
+            let opts = WriteOptions { png_compression, ..opts.clone() };
+            write_picture(&png, pixels.view(), OutputFormat::Png, &opts).expect("writes PNG");
+            let got = image::open(&png).expect("decodes PNG").into_rgb16().into_raw();
+            assert!(got == want, "{depth} bits, {png_compression:?}: the TIFF's pixels");
+        }
+    }
+}

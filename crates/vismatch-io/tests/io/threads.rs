@@ -41,11 +41,13 @@ fn written_bytes_are_the_same_for_any_thread_count() {
     let sixteen = WriteOptions { depth: Some(16), ..WriteOptions::default() };
     let balanced =
         WriteOptions { png_compression: PngCompression::Balanced, ..WriteOptions::default() };
+    let best = WriteOptions { png_compression: PngCompression::Best, ..WriteOptions::default() };
     for (name, opts) in [
         ("a.hdr", &fast),
         ("a.png", &fast),
         ("b.png", &sixteen),
         ("c.png", &balanced),
+        ("d.png", &best),
         ("a.jpg", &fast),
         ("a.tif", &fast),
     ] {
