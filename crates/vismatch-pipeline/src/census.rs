@@ -43,14 +43,40 @@ impl Census {
     }
 }
 
+/// The census's scan: bad pixels counted, and each channel's largest finite value.
 #[derive(Clone, Copy, Default)]
-struct Partial {
+pub(crate) struct Partial {
     nonfinite: u64,
     negative: u64,
     max_finite: [f32; 3],
 }
 
 impl Partial {
+    /// Counts one pixel (as read) and raises the channels' largest finite values.
+    #[inline(always)]
+    fn add(&mut self, px: [f32; 3]) {
+        let (mut bad, mut neg) = (false, false);
+        for (c, &v) in px.iter().enumerate() {
+            if !v.is_finite() {
+                bad = true;
+            } else {
+                if v < 0.0 {
+                    neg = true;
+                }
+                self.max_finite[c] = self.max_finite[c].max(v);
+            }
+        }
+        if bad {
+            self.nonfinite += 1;
+        } else if neg {
+            self.negative += 1;
+        }
+    }
+
+    fn census(&self) -> Census {
+        Census { nonfinite_pixels: self.nonfinite, negative_pixels: self.negative }
+    }
+
     fn merge(mut self, o: Partial) -> Partial {
         self.nonfinite += o.nonfinite;
         self.negative += o.negative;
@@ -68,23 +94,7 @@ fn scan(pixels: ArrayView3<f32>) -> Partial {
         .map(|row| {
             let mut p = Partial::default();
             for px in row.outer_iter() {
-                let (mut bad, mut neg) = (false, false);
-                for c in 0..3 {
-                    let v = px[c];
-                    if !v.is_finite() {
-                        bad = true;
-                    } else {
-                        if v < 0.0 {
-                            neg = true;
-                        }
-                        p.max_finite[c] = p.max_finite[c].max(v);
-                    }
-                }
-                if bad {
-                    p.nonfinite += 1;
-                } else if neg {
-                    p.negative += 1;
-                }
+                p.add([px[0], px[1], px[2]]);
             }
             p
         })
@@ -93,16 +103,20 @@ fn scan(pixels: ArrayView3<f32>) -> Partial {
 
 /// Count bad pixels without changing anything.
 pub fn census(pixels: ArrayView3<f32>) -> Census {
-    let p = scan(pixels);
-    Census { nonfinite_pixels: p.nonfinite, negative_pixels: p.negative }
+    scan(pixels).census()
 }
 
 /// Count bad pixels, then repair them by the rule in the module docs.
 pub fn repair(pixels: &mut Array3<f32>) -> Census {
     let p = scan(pixels.view());
-    let census = Census { nonfinite_pixels: p.nonfinite, negative_pixels: p.negative };
-    if census.is_clean() {
-        return census;
+    repair_with(pixels, &p);
+    p.census()
+}
+
+/// Repairs the pixels that `p`, the scan of `pixels`, counted, by the rule in the module docs.
+fn repair_with(pixels: &mut Array3<f32>, p: &Partial) {
+    if p.census().is_clean() {
+        return;
     }
     let top = p.max_finite;
     pixels.axis_iter_mut(Axis(0)).into_par_iter().for_each(|mut row| {
@@ -119,7 +133,6 @@ pub fn repair(pixels: &mut Array3<f32>) -> Census {
             }
         }
     });
-    census
 }
 
 /// Luminance statistics over every pixel, cd/m².
@@ -139,20 +152,33 @@ pub struct LuminanceStats {
 
 /// Per-pixel luminance (`coef` · rgb, clamped at 0), row-major.
 pub fn luminances(pixels: ArrayView3<f32>, coef: [f64; 3]) -> Vec<f32> {
+    luminances_scanned(pixels, coef).0
+}
+
+/// [`luminances`] and, in the same pass, the census's scan of the pixels as read.
+fn luminances_scanned(pixels: ArrayView3<f32>, coef: [f64; 3]) -> (Vec<f32>, Partial) {
     let c = coef_f32(coef);
     let w = pixels.dim().1;
     let mut out = vec![0.0f32; pixels.dim().0 * w];
     if w == 0 {
-        return out;
+        return (out, Partial::default());
     }
     let std = pixels.as_standard_layout();
     let data = std.as_slice().unwrap_or(&[]);
-    out.par_chunks_mut(w).zip(data.par_chunks(3 * w)).for_each(|(o, row)| {
-        for (l, px) in o.iter_mut().zip(row.chunks_exact(3)) {
-            *l = pixel_luminance([px[0], px[1], px[2]], c);
-        }
-    });
-    out
+    let p = out
+        .par_chunks_mut(w)
+        .zip(data.par_chunks(3 * w))
+        .map(|(o, row)| {
+            let mut p = Partial::default();
+            for (l, px) in o.iter_mut().zip(row.chunks_exact(3)) {
+                let px = [px[0], px[1], px[2]];
+                p.add(px);
+                *l = pixel_luminance(px, c);
+            }
+            p
+        })
+        .reduce(Partial::default, Partial::merge);
+    (out, p)
 }
 
 /// The luminance coefficients as the per-pixel luminance uses them.
@@ -294,13 +320,14 @@ impl CellGrid {
 
 /// The per-pixel luminance ([`luminances`]) and, in the same pass over the
 /// picture, the [`CellStats`] of `grid`: the veil decision's statistics cost no pass of their
-/// own. Cells are bands of whole rows (a pixel belongs to the cell its centre falls in), each
-/// band computed by one thread, so the result does not depend on the thread count.
+/// own, nor does the census's scan of the pixels as read (returned last). Cells are bands of
+/// whole rows (a pixel belongs to the cell its centre falls in), each band computed by one
+/// thread, so the result does not depend on the thread count.
 pub(crate) fn luminances_with_cells(
     pixels: &Array3<f32>,
     coef: [f64; 3],
     grid: &CellGrid,
-) -> (Vec<f32>, CellStats) {
+) -> (Vec<f32>, CellStats, Partial) {
     let (h, w, _) = pixels.dim();
     let (fw, fh) = (grid.fw, grid.fh);
     let c = coef_f32(coef);
@@ -325,29 +352,35 @@ pub(crate) fn luminances_with_cells(
         rest = tail;
         y0 = y1;
     }
-    let flat: Vec<(f64, f64, f64)> = bands
+    // Per band: each cell's (min, max, saturation), and the band's scan.
+    type BandCells = (Vec<(f64, f64, f64)>, Partial);
+    let per_band: Vec<BandCells> = bands
         .into_par_iter()
-        .flat_map_iter(|(ys, band)| {
+        .map(|(ys, band)| {
             let mut acc = vec![(f64::INFINITY, 0.0f64, 1.0f64); fw];
+            let mut p = Partial::default();
             for (y, lrow) in ys.zip(band.chunks_exact_mut(w.max(1))) {
                 let row = &data[y * w * 3..(y + 1) * w * 3];
                 for ((l_out, px), &cx) in lrow.iter_mut().zip(row.chunks_exact(3)).zip(&cols) {
                     let px = [px[0], px[1], px[2]];
+                    p.add(px);
                     let l32 = pixel_luminance(px, c);
                     *l_out = l32;
                     cell_add(&mut acc[cx], px, f64::from(l32), grid);
                 }
             }
-            acc
+            (acc, p)
         })
         .collect();
+    let scan = per_band.iter().fold(Partial::default(), |a, b| a.merge(b.1));
+    let flat: Vec<(f64, f64, f64)> = per_band.into_iter().flat_map(|b| b.0).collect();
     let stats = CellStats {
         // A cell no pixel falls in (a grid larger than a tiny picture) keeps min > max.
         min: flat.iter().map(|c| c.0).collect(),
         max: flat.iter().map(|c| c.1).collect(),
         sat: flat.iter().map(|c| c.2).collect(),
     };
-    (lum, stats)
+    (lum, stats, scan)
 }
 
 /// One pixel of [`luminances_with_cells`] into its cell's (min, max, saturation).
@@ -404,24 +437,29 @@ pub(crate) fn stage(
         // Every pass below reads rows as flat slices.
         pixels = pixels.as_standard_layout().into_owned();
     }
-    let census = if strict {
-        let c = census(pixels.view());
-        if !c.is_clean() {
+    // One pass gives the luminances and counts the bad pixels; only a picture that has some
+    // is repaired and passed over again (the luminances of the pixels as repaired).
+    let pass = |pixels: &Array3<f32>| {
+        if with_cells {
+            let (lum, cells, scan) = luminances_with_cells(pixels, plan.coef, &CellGrid::of(plan));
+            (lum, Some(cells), scan)
+        } else {
+            let (lum, scan) = luminances_scanned(pixels.view(), plan.coef);
+            (lum, None, scan)
+        }
+    };
+    let (mut lum, mut cells, scan) = pass(&pixels);
+    let census = scan.census();
+    if !census.is_clean() {
+        if strict {
             return Err(PipelineError::BadPixels {
-                nonfinite: c.nonfinite_pixels,
-                negative: c.negative_pixels,
+                nonfinite: census.nonfinite_pixels,
+                negative: census.negative_pixels,
             });
         }
-        c
-    } else {
-        repair(&mut pixels)
-    };
-    let (lum, cells) = if with_cells {
-        let (lum, cells) = luminances_with_cells(&pixels, plan.coef, &CellGrid::of(plan));
-        (lum, Some(cells))
-    } else {
-        (luminances(pixels.view(), plan.coef), None)
-    };
+        repair_with(&mut pixels, &scan);
+        (lum, cells, _) = pass(&pixels);
+    }
     let stats = stats(&lum);
     Ok(CensusStage { pixels, census, lum, cells, stats, ms: crate::timing::ms_since(t) })
 }
@@ -486,5 +524,34 @@ mod tests {
         assert!(s.min.to_bits() == (-0.0f64).to_bits(), "-0.0 sorts first: {}", s.min);
         let same = vec![3.5f32; 1000];
         assert_eq!(stats(&same).median, 3.5, "one value");
+    }
+
+    #[test]
+    fn the_luminance_passes_scan_as_the_census_does() {
+        // Bad pixels of each kind scattered over several rows and cell bands.
+        let (h, w) = (23, 17);
+        let mut p = Array3::from_shape_fn((h, w, 3), |(y, x, c)| (y * w + x + c) as f32 * 0.01);
+        for (i, v) in
+            [f32::NAN, f32::INFINITY, -0.5, f32::NEG_INFINITY, -0.0, 1e30].iter().enumerate()
+        {
+            p[[(i * 7) % h, (i * 5) % w, i % 3]] = *v;
+        }
+        let want = scan(p.view());
+        let grid = CellGrid {
+            fw: 3,
+            fh: 4,
+            to_srgb: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            k: 1.0,
+        };
+        let coef = [0.3, 0.6, 0.1];
+        let (lum, scanned) = luminances_scanned(p.view(), coef);
+        let (lum_cells, _, scanned_cells) = luminances_with_cells(&p, coef, &grid);
+        for got in [scanned, scanned_cells] {
+            assert_eq!(got.census(), want.census(), "counts");
+            assert_eq!(got.max_finite, want.max_finite, "largest finite values");
+        }
+        assert_eq!(want.census(), Census { nonfinite_pixels: 3, negative_pixels: 1 }, "found");
+        let same = lum.iter().zip(&lum_cells).all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same && lum == luminances(p.view(), coef), "one luminance");
     }
 }
