@@ -192,13 +192,15 @@ fn check_grid((la, w, h): (&[f64], usize, usize)) -> Result<Grid<'_>, ColorError
 /// [`apply_mesopic`] one pixel at a time, for passes that do more per pixel (the pipeline
 /// applies it inside its map pass) and for measuring the change without a changed copy of the
 /// picture. Checked once by [`MesopicPass::new`]; [`MesopicPass::pixel`] cannot fail.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct MesopicPass<'a> {
     lum_coef: [f64; 3],
     rgb_to_xyz: Mat3,
     norm: f64,
     m: Mesopic,
     grid: Option<Grid<'a>>,
+    /// Each column's [`Tap`] into the grid (the same for every row: made once, not per pixel).
+    cols: Vec<Tap>,
     w: usize,
     h: usize,
 }
@@ -248,12 +250,15 @@ impl<'a> MesopicPass<'a> {
             RampOn::Pixel => None,
             RampOn::Adaptation => Some(check_grid(la.ok_or(ColorError::MissingAdaptation)?)?),
         };
+        let cols =
+            grid.map_or_else(Vec::new, |g| (0..width).map(|x| Tap::new(x, width, g.w)).collect());
         Ok(MesopicPass {
             lum_coef,
             rgb_to_xyz: *rgb_to_xyz,
             norm,
             m: *m,
             grid,
+            cols,
             w: width,
             h: height,
         })
@@ -270,7 +275,10 @@ impl<'a> MesopicPass<'a> {
     #[must_use]
     pub fn pixel(&self, row: MesopicRow, x: usize, raw: [f32; 3]) -> [f32; 3] {
         let l = match (self.grid, row.ya) {
-            (Some(g), Some(ya)) => g.at(ya, Tap::new(x, self.w, g.w)),
+            (Some(g), Some(ya)) => {
+                let xa = self.cols.get(x).copied().unwrap_or_else(|| Tap::new(x, self.w, g.w));
+                g.at(ya, xa)
+            }
             _ => {
                 let c = self.lum_coef;
                 c[0] * f64::from(raw[0]) + c[1] * f64::from(raw[1]) + c[2] * f64::from(raw[2])

@@ -68,11 +68,12 @@ fn color_paper<'p>(
     let pass = ctx.mesopic(fovea, h, w)?;
     let color_ms = ms_since(tc);
     let mapping = ctx.mapping_for(&fovea.luminance)?;
+    let by_ref = &pass;
     let (change, sampled): (analysis::Change, bool) = analysis::measure(
         pixels,
         |y| {
-            let row = pass.row(y);
-            move |x, px| pass.pixel(row, x, px)
+            let row = by_ref.row(y);
+            move |x, px| by_ref.pixel(row, x, px)
         },
         &ctx.srgb(&mapping),
         ctx.coef_f32(),
