@@ -99,6 +99,27 @@ impl PixelScale {
             PixelScale::Table(t) => t.get(l),
         }
     }
+
+    /// [`PixelScale::get`] of each of `lum`, into `out` (the same values, bit for bit). For the
+    /// table, the lookups come first and the divisions after in a loop of their own, which the
+    /// compiler vectorises: one pixel's f64 division no longer waits for the last's.
+    pub fn fill(&self, lum: &[f32], out: &mut [f32]) {
+        match self {
+            PixelScale::Table(t) => {
+                for (o, &l) in out.iter_mut().zip(lum) {
+                    *o = t.value(l);
+                }
+                for (o, &l) in out.iter_mut().zip(lum) {
+                    *o = t.multiplier(*o, l);
+                }
+            }
+            _ => {
+                for (o, &l) in out.iter_mut().zip(lum) {
+                    *o = self.get(l);
+                }
+            }
+        }
+    }
 }
 
 /// m(Lw) = v(Lw) · k / Lw, 0 for Lw ≤ 0 and wherever it is not finite.
@@ -150,7 +171,13 @@ impl Table {
     /// table's top, v = 1, gets exactly the exact path's multiplier).
     #[inline(always)]
     fn get(&self, l: f32) -> f32 {
-        let m = f64::from(self.value(l)) * self.k / f64::from(l);
+        self.multiplier(self.value(l), l)
+    }
+
+    /// v · k / l for the value `v` of `l`.
+    #[inline(always)]
+    fn multiplier(&self, v: f32, l: f32) -> f32 {
+        let m = f64::from(v) * self.k / f64::from(l);
         if m.is_finite() {
             to_f32(m)
         } else {
@@ -206,5 +233,20 @@ mod tests {
         };
         let (worst, monotonic) = check(f, 1e-2, 1e4);
         assert!(worst < 8e-4 && monotonic, "worst relative error {worst}, monotonic {monotonic}");
+    }
+
+    #[test]
+    fn fill_is_get_for_every_pixel() {
+        let t = Table::new(|l| (l / 1e5).powf(0.3), 1e-3, 1e5, 179.0, (0.0, 1.0)).expect("table");
+        let scales = [PixelScale::Table(t), PixelScale::Constant(0.25)];
+        let mut lum: Vec<f32> = (0..5000).map(|i| to_f32(1e-5 * 1.005f64.powi(i))).collect();
+        lum.extend([0.0, -0.0, -1.0, f32::NAN, f32::INFINITY, f32::MIN_POSITIVE / 4.0, f32::MAX]);
+        for scale in &scales {
+            let mut out = vec![0.0; lum.len()];
+            scale.fill(&lum, &mut out);
+            for (&l, &m) in lum.iter().zip(&out) {
+                assert_eq!(m.to_bits(), scale.get(l).to_bits(), "at {l}");
+            }
+        }
     }
 }

@@ -56,28 +56,36 @@ pub fn map_picture(
     }
     // The run makes the picture standard layout before its first pass.
     let Some(flat) = pixels.as_slice_mut() else { return };
-    flat.par_chunks_mut(3 * w).enumerate().for_each(|(y, row)| {
-        let px = row.chunks_exact_mut(3);
-        // Without effects the loop is the mapping alone (one branch per row, not per pixel).
-        if pending.blur.is_none() && pending.color.is_none() {
-            for out in px {
-                map_into(out, [out[0], out[1], out[2]], scale, &mf, clip, c);
+    // Per row: the effects written in place, then the luminances, the multipliers
+    // ([`PixelScale::fill`]: the divisions in a loop of their own) and the mapping.
+    flat.par_chunks_mut(3 * w).enumerate().for_each_init(
+        || (vec![0.0f32; w], vec![0.0f32; w]),
+        |(lum, mult), (y, row)| {
+            // Without effects the row is the mapping alone (one branch per row, not per pixel).
+            if pending.blur.is_some() || pending.color.is_some() {
+                let blur = pending.blur.map(|b| (b, b.row(y)));
+                let color = pending.color.map(|m| (m, m.row(y)));
+                for (x, out) in row.chunks_exact_mut(3).enumerate() {
+                    let mut p = [out[0], out[1], out[2]];
+                    if let Some((b, r)) = blur {
+                        p = b.pixel(r, x, p);
+                    }
+                    if let Some((m, r)) = color {
+                        p = m.pixel(r, x, p);
+                    }
+                    out.copy_from_slice(&p);
+                }
             }
-            return;
-        }
-        let blur = pending.blur.map(|b| (b, b.row(y)));
-        let color = pending.color.map(|m| (m, m.row(y)));
-        for (x, out) in px.enumerate() {
-            let mut p = [out[0], out[1], out[2]];
-            if let Some((b, r)) = blur {
-                p = b.pixel(r, x, p);
+            for (l, px) in lum.iter_mut().zip(row.chunks_exact(3)) {
+                *l = census::pixel_luminance([px[0], px[1], px[2]], c);
             }
-            if let Some((m, r)) = color {
-                p = m.pixel(r, x, p);
+            scale.fill(lum, mult);
+            for (out, &m) in row.chunks_exact_mut(3).zip(mult.iter()) {
+                let o = map_scaled(m, &mf, clip, [out[0], out[1], out[2]]);
+                out.copy_from_slice(&o);
             }
-            map_into(out, p, scale, &mf, clip, c);
-        }
-    });
+        },
+    );
 }
 
 /// The map pass as the run makes it: the pending veil written, then [`map_picture`] with the
@@ -97,21 +105,6 @@ pub(crate) fn stage(
     Ok((pixels, ms_since(t)))
 }
 
-/// [`map_one`] of `p` with its own luminance, written to `out`. A function rather than a closure
-/// so that it can be always inlined: called per pixel, a call costs as much as the mapping.
-#[inline(always)]
-fn map_into(
-    out: &mut [f32],
-    p: [f32; 3],
-    scale: &PixelScale,
-    mf: &[[f32; 3]; 3],
-    clip: GamutClip,
-    c: [f32; 3],
-) {
-    let o = map_one(scale, mf, clip, p, census::pixel_luminance(p, c));
-    out.copy_from_slice(&o);
-}
-
 /// One pixel of [`map_picture`]: scale the colour so its luminance, in display-relative units,
 /// is the mapped value (pcond's `mapscan`), convert it, clip it. Non-finite results become 0.
 /// Always inlined: in the fused pass's loop a call per pixel costs more than the mapping.
@@ -123,7 +116,12 @@ fn map_one(
     px: [f32; 3],
     l: f32,
 ) -> [f32; 3] {
-    let mult = scale.get(l);
+    map_scaled(scale.get(l), mf, clip, px)
+}
+
+/// [`map_one`] with the pixel's multiplier `mult` already known.
+#[inline(always)]
+fn map_scaled(mult: f32, mf: &[[f32; 3]; 3], clip: GamutClip, px: [f32; 3]) -> [f32; 3] {
     let c = px.map(|v| v * mult);
     let mut o = [0.0f32; 3];
     for (i, oi) in o.iter_mut().enumerate() {
