@@ -6,7 +6,8 @@
 //! generated scene. The 8-bit writers get the picture under a simple global tone curve
 //! (x / (1 + x) of the value scaled to a median of 0.18), which compresses like a real
 //! tone-mapped picture; the time of the operator itself is in the root `stages` bench.
-//! Thread count: `RAYON_NUM_THREADS`.
+//! Thread count: `RAYON_NUM_THREADS` (`write/png-fast-1-thread` runs on one thread whatever it
+//! says).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -94,6 +95,18 @@ fn io(c: &mut Criterion) {
             b.iter(|| write_picture(&out, shown.view(), OutputFormat::Png, &opts).expect("write"))
         });
     }
+    // The PNG writer's bands on one thread, beside the run above on every thread: what the
+    // parallel bands buy (the bytes are the same).
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("thread pool");
+    let out = dir.path().join("out.png");
+    g.bench_function(BenchmarkId::new("write", "png-fast-1-thread"), |b| {
+        b.iter(|| {
+            one.install(|| {
+                write_picture(&out, shown.view(), OutputFormat::Png, &WriteOptions::default())
+            })
+            .expect("write")
+        })
+    });
     for (name, format, depth) in
         [("png16", OutputFormat::Png, Some(16)), ("jpeg", OutputFormat::Jpeg, None)]
     {

@@ -1,8 +1,9 @@
 //! The image data (IDAT) of an sRGB PNG, coded, filtered and compressed in parallel bands of
 //! rows joined into one zlib stream.
 //!
-//! The `png` crate filters and deflates on one thread; no maintained Rust PNG encoder splits
-//! the work (`mtpng` does, over C zlib, slower per core than fdeflate). DEFLATE allows it:
+//! The `png` crate filters and deflates on one thread; `mtpng` splits the work, but over C
+//! zlib, whose fastest level compresses less than fdeflate at half its speed per core (zlib-rs
+//! measured: docs/performance.md, "Design notes"). DEFLATE allows splitting it ourselves:
 //! each band is compressed on its own, ends byte-aligned in a non-final block (an empty stored
 //! block, as zlib's sync flush writes), and the bands' bytes follow each other under one zlib
 //! header and one Adler-32 (combined from the bands' own). The bands are fixed by the picture
