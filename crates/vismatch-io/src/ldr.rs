@@ -9,8 +9,6 @@ use vismatch_core::cast::to_f32;
 
 use crate::error::{invalid_argument, unsupported, IoError};
 use crate::limits::zeroed;
-use crate::options::PngCompression;
-use crate::png_data;
 
 /// The sRGB transfer function (IEC 61966-2-1), from linear light to the encoded value.
 ///
@@ -150,7 +148,12 @@ fn codes<T: Copy + Default + Send + Sync>(
     Ok(out)
 }
 
-fn dims(width: usize, height: usize, limit: u32, what: &str) -> Result<(u32, u32), IoError> {
+pub(crate) fn dims(
+    width: usize,
+    height: usize,
+    limit: u32,
+    what: &str,
+) -> Result<(u32, u32), IoError> {
     let fit = |v: usize| u32::try_from(v).ok().filter(|&v| v <= limit);
     match (fit(width), fit(height)) {
         (Some(w), Some(h)) => Ok((w, h)),
@@ -158,53 +161,6 @@ fn dims(width: usize, height: usize, limit: u32, what: &str) -> Result<(u32, u32
             "{width}x{height} is too large for {what} (at most {limit} a side)"
         ))),
     }
-}
-
-/// Writes an sRGB PNG with the sRGB, gAMA and cHRM chunks, 8 or 16 bits a channel, its image
-/// data coded, filtered and compressed in parallel bands (`png_data`).
-pub(crate) fn write_png<W: Write>(
-    w: W,
-    flat: &[f32],
-    width: usize,
-    height: usize,
-    depth: u8,
-    compression: PngCompression,
-) -> Result<(), IoError> {
-    write_png_in_bands(w, flat, width, height, depth, compression, png_data::BAND_BYTES)
-}
-
-/// [`write_png`] with bands of about `band_bytes` raw bytes (the tests make them small).
-pub(crate) fn write_png_in_bands<W: Write>(
-    w: W,
-    flat: &[f32],
-    width: usize,
-    height: usize,
-    depth: u8,
-    compression: PngCompression,
-    band_bytes: usize,
-) -> Result<(), IoError> {
-    let (pw, ph) = dims(width, height, u32::MAX >> 1, "PNG")?;
-    if flat.len() != width * height * 3 {
-        return Err(invalid_argument("pixel buffer size"));
-    }
-    let mut enc = png::Encoder::new(w, pw, ph);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-    enc.set_source_gamma(png::ScaledFloat::from_scaled(45_455));
-    enc.set_source_chromaticities(png::SourceChromaticities::new(
-        (0.3127, 0.3290),
-        (0.64, 0.33),
-        (0.30, 0.60),
-        (0.15, 0.06),
-    ));
-    enc.set_depth(if depth == 16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
-    let zlib = png_data::zlib_stream(flat, width, depth, compression, band_bytes)?;
-    let mut writer = enc.write_header().map_err(from_png)?;
-    // The png crate's own IDAT size limit (a chunk's length must fit an i32).
-    for chunk in zlib.chunks(i32::MAX as usize) {
-        writer.write_chunk(png::chunk::IDAT, chunk).map_err(from_png)?;
-    }
-    writer.finish().map_err(from_png)
 }
 
 /// Appends the 8-bit codes, or the big-endian 16-bit codes, of `flat` to `out` (one thread:
@@ -261,13 +217,6 @@ pub(crate) fn write_tiff<W: Write + Seek>(
         buf.ok_or_else(|| invalid_argument("pixel buffer size"))?
             .write_with_encoder(enc)
             .map_err(from_image)
-    }
-}
-
-fn from_png(e: png::EncodingError) -> IoError {
-    match e {
-        png::EncodingError::IoError(e) => IoError::Io(e),
-        other => unsupported(format!("PNG encoder: {other}")),
     }
 }
 

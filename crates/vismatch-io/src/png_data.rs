@@ -1,5 +1,5 @@
-//! The image data (IDAT) of an sRGB PNG, coded, filtered and compressed in parallel bands of
-//! rows joined into one zlib stream.
+//! The PNG writer: an sRGB PNG whose image data (IDAT) is coded, filtered and compressed in
+//! parallel bands of rows joined into one zlib stream.
 //!
 //! The `png` crate filters and deflates on one thread; `mtpng` splits the work, but over C
 //! zlib, whose fastest level compresses less than fdeflate at half its speed per core (zlib-rs
@@ -12,11 +12,67 @@
 //! only) and well under 1% with zlib's levels at a band of 1 MiB (docs/performance.md,
 //! "Design notes").
 
+use std::io::Write;
+
 use rayon::prelude::*;
 
-use crate::error::{unsupported, IoError};
+use crate::error::{invalid_argument, unsupported, IoError};
 use crate::ldr;
 use crate::options::PngCompression;
+
+/// Writes an sRGB PNG with the sRGB, gAMA and cHRM chunks, 8 or 16 bits a channel, its image
+/// data coded, filtered and compressed in parallel bands (module notes).
+pub(crate) fn write_png<W: Write>(
+    w: W,
+    flat: &[f32],
+    width: usize,
+    height: usize,
+    depth: u8,
+    compression: PngCompression,
+) -> Result<(), IoError> {
+    write_png_in_bands(w, flat, width, height, depth, compression, BAND_BYTES)
+}
+
+/// [`write_png`] with bands of about `band_bytes` raw bytes (the tests make them small).
+pub(crate) fn write_png_in_bands<W: Write>(
+    w: W,
+    flat: &[f32],
+    width: usize,
+    height: usize,
+    depth: u8,
+    compression: PngCompression,
+    band_bytes: usize,
+) -> Result<(), IoError> {
+    let (pw, ph) = ldr::dims(width, height, u32::MAX >> 1, "PNG")?;
+    if flat.len() != width * height * 3 {
+        return Err(invalid_argument("pixel buffer size"));
+    }
+    let mut enc = png::Encoder::new(w, pw, ph);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    enc.set_source_gamma(png::ScaledFloat::from_scaled(45_455));
+    enc.set_source_chromaticities(png::SourceChromaticities::new(
+        (0.3127, 0.3290),
+        (0.64, 0.33),
+        (0.30, 0.60),
+        (0.15, 0.06),
+    ));
+    enc.set_depth(if depth == 16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
+    let zlib = zlib_stream(flat, width, depth, compression, band_bytes)?;
+    let mut writer = enc.write_header().map_err(from_png)?;
+    // The png crate's own IDAT size limit (a chunk's length must fit an i32).
+    for chunk in zlib.chunks(i32::MAX as usize) {
+        writer.write_chunk(png::chunk::IDAT, chunk).map_err(from_png)?;
+    }
+    writer.finish().map_err(from_png)
+}
+
+fn from_png(e: png::EncodingError) -> IoError {
+    match e {
+        png::EncodingError::IoError(e) => IoError::Io(e),
+        other => unsupported(format!("PNG encoder: {other}")),
+    }
+}
 
 /// Raw image bytes per band (whole rows, at least one): large enough that the per-band
 /// overhead (a block header, a sync flush) is noise, small enough to share out among threads.
@@ -320,16 +376,8 @@ mod tests {
                         [PngCompression::Fast, PngCompression::Balanced, PngCompression::Best]
                     {
                         let mut png = Vec::new();
-                        ldr::write_png_in_bands(
-                            &mut png,
-                            &flat,
-                            w,
-                            h,
-                            depth,
-                            compression,
-                            band_bytes,
-                        )
-                        .expect("writes");
+                        write_png_in_bands(&mut png, &flat, w, h, depth, compression, band_bytes)
+                            .expect("writes");
                         assert!(
                             decoded(&png) == want,
                             "{h}x{w} noise {noise} depth {depth} band {band_bytes} {compression:?}"
@@ -408,7 +456,7 @@ mod tests {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
                 pool.expect("thread pool").install(|| {
                     let mut png = Vec::new();
-                    ldr::write_png_in_bands(&mut png, &flat, w, h, 8, compression, 7 * w * 3)
+                    write_png_in_bands(&mut png, &flat, w, h, 8, compression, 7 * w * 3)
                         .expect("writes");
                     png
                 })

@@ -7,7 +7,7 @@ use ndarray::ArrayView3;
 use crate::atomic::write_atomically;
 use crate::error::{invalid_argument, IoError};
 use crate::options::{check_shape, OutputFormat, WriteOptions};
-use crate::{ldr, openexr, pfm, radiance};
+use crate::{ldr, openexr, pfm, png_data, radiance};
 
 /// Writes `pixels` (`(height, width, 3)`, top row first) to `path` in `format`.
 ///
@@ -48,7 +48,9 @@ pub fn write_picture(
     let standard = pixels.as_standard_layout();
     let flat = standard.as_slice().ok_or_else(|| invalid_argument("pixel array not contiguous"))?;
     write_atomically(path, |w| match format {
-        OutputFormat::Png => ldr::write_png(w, flat, width, height, depth, opts.png_compression),
+        OutputFormat::Png => {
+            png_data::write_png(w, flat, width, height, depth, opts.png_compression)
+        }
         OutputFormat::Jpeg => ldr::write_jpeg(w, flat, width, height, opts.jpeg_quality),
         OutputFormat::Tiff => ldr::write_tiff(w, flat, width, height, depth),
         OutputFormat::Radiance => radiance::write_radiance(w, standard.view(), opts),
