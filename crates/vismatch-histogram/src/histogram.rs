@@ -1,6 +1,11 @@
 //! The log-luminance histogram of the adaptation samples (DESIGN §1.7, paper §4.2).
 
+use rayon::prelude::*;
+
 use crate::spec::{bins_f64, Layout, PCOND_FTINY, PCOND_TOP};
+
+/// Point samples take their logarithms in parallel chunks of at least this many.
+const PARALLEL_LOGS: usize = 16_384;
 use crate::{BinRule, DisplayRange, HistogramError, HistogramSpec, MAX_BINS};
 
 /// How samples at the edges are accepted.
@@ -187,11 +192,16 @@ impl LogHistogram {
     /// cd/m² of an edge: much of a scene darker than about 10⁻⁴ cd/m², and all of one whose
     /// samples all lie below 10⁻⁶ cd/m².
     pub fn add(&mut self, lw: f64, weight: f64) -> bool {
+        self.add_logged(lw, lw.ln(), weight)
+    }
+
+    /// [`LogHistogram::add`] with `bw` = `lw.ln()` already taken (the caller's, e.g. in
+    /// parallel for many samples): the same checks and the same bin.
+    fn add_logged(&mut self, lw: f64, bw: f64, weight: f64) -> bool {
         if !(lw.is_finite() && lw >= 0.0 && weight.is_finite() && weight > 0.0) {
             self.rejected.invalid += 1;
             return false;
         }
-        let bw = lw.ln();
         if lw == 0.0 || bw < self.bw_min {
             self.rejected.below += 1;
             return false;
@@ -369,8 +379,13 @@ impl HistogramBuilder {
             return;
         }
         let w = self.hist.total / index_f64(points.len());
-        for &lw in points {
-            self.hist.add(lw, w);
+        // pcond draws 16 points per foveal sample (half a million on a 180° fisheye), and the
+        // logarithm is most of each one's cost: they are taken in parallel, then added in order,
+        // so the histogram has the same bits as when they are added one by one.
+        let logs: Vec<f64> =
+            points.par_iter().with_min_len(PARALLEL_LOGS).map(|l| l.ln()).collect();
+        for (&lw, &bw) in points.iter().zip(&logs) {
+            self.hist.add_logged(lw, bw, w);
         }
     }
 

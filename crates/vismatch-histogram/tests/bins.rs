@@ -104,6 +104,39 @@ fn specs_and_bounds_are_validated() {
 }
 
 #[test]
+fn many_point_samples_give_the_same_bits_as_adding_them_one_by_one() {
+    // Enough points for the logarithms to be taken in parallel, with invalid ones, zeros and
+    // samples outside the range among them.
+    let points: Vec<f64> = (0..100_000u32)
+        .map(|k| match k % 997 {
+            0 => f64::NAN,
+            1 => -1.0,
+            2 => 0.0,
+            3 => 1e9,
+            _ => 0.5 + f64::from(k % 1013) * 0.05,
+        })
+        .collect();
+    let spec = HistogramSpec::pcond();
+    let mut bulk = HistogramBuilder::new(0.5, 50.0, &spec).expect("layout");
+    let mut single = HistogramBuilder::new(0.5, 50.0, &spec).expect("layout");
+    for b in [&mut bulk, &mut single] {
+        for l in [1.0, 2.0, 4.0, 8.0] {
+            b.add(l, 1.0);
+        }
+    }
+    bulk.add_point_samples(&points);
+    let w = single.total() / points.len() as f64;
+    for &l in &points {
+        single.add(l, w);
+    }
+    let (bulk, single) = (bulk.build(), single.build());
+    assert_eq!(bulk.rejected(), single.rejected(), "the same samples left out");
+    let bits = |h: &LogHistogram| h.counts().iter().map(|c| c.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&bulk), bits(&single), "the same counts, bit for bit");
+    assert_eq!(bulk.total().to_bits(), single.total().to_bits(), "the same total");
+}
+
+#[test]
 fn builder_weights_point_samples_and_fixations_like_pcond() {
     let spec = HistogramSpec::pcond();
     let mut b = HistogramBuilder::new(0.5, 50.0, &spec).expect("layout");
