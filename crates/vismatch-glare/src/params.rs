@@ -83,8 +83,17 @@ const THETA2_FACTOR_FAST: [f64; 6] = [
 ];
 
 /// [`THETA2_FACTOR_FAST`] in f32, for the grouped sum's near pairs.
-const THETA2_FACTOR_FAST_F32: [f32; 6] =
-    [0.999_998_3, 0.333_575_75, 0.172_293_4, 0.158_193_29, -0.068_856_44, 0.267_757_5];
+const THETA2_FACTOR_FAST_F32: [f32; 6] = {
+    let mut a = [0.0f32; 6];
+    let mut i = 0;
+    while i < a.len() {
+        #[expect(clippy::cast_possible_truncation, reason = "the f32 copy is the point")]
+        let c = THETA2_FACTOR_FAST[i] as f32;
+        a[i] = c;
+        i += 1;
+    }
+    a
+};
 
 impl VeilWeight {
     /// The weight of sources at chord half-squares h = |r − d|²/4 = sin²(θ/2) from a receiver,

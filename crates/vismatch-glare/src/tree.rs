@@ -213,8 +213,8 @@ impl Tree {
         use std::f64::consts::{FRAC_PI_2, PI};
         lists.far.clear();
         lists.near.clear();
-        lists.local = Local::default();
         let (g, beta) = (leaf.centre, leaf.alpha);
+        lists.local = Local::about(g);
         let (sin_b, cos_b) = leaf.sin_cos_alpha;
         // cos(x + β) and sin(x + β) from x's sine and cosine: the tests below in cosines.
         let cos_plus = |(s, c): (f64, f64)| c * cos_b - s * sin_b;
@@ -246,7 +246,7 @@ impl Tree {
                     let inside =
                         node.alpha + beta < FRAC_PI_2 && cos_theta > sin_plus(node.sin_cos_alpha);
                     if far_enough && inside {
-                        lists.local.add(&node.far, g, weight);
+                        lists.local.add(&node.far, weight);
                     } else {
                         lists.far.push(node.far);
                     }
@@ -421,20 +421,25 @@ const THIRD: [([usize; 3], f64); 10] = [
 
 impl Default for Local {
     fn default() -> Self {
+        Self::about(DVec3::Z)
+    }
+}
+
+impl Local {
+    /// An empty expansion about the leaf centre `centre`.
+    fn about(centre: DVec3) -> Self {
         Self {
-            centre: DVec3::Z,
+            centre,
             value: f64x4::ZERO,
             gradient: [f64x4::ZERO; 3],
             hessian: [f64x4::ZERO; 6],
             third: [f64x4::ZERO; 10],
         }
     }
-}
 
-impl Local {
-    /// Adds group `far`'s terms seen from the leaf centre `g`.
-    fn add(&mut self, far: &Far, g: DVec3, weight: VeilWeight) {
-        self.centre = g;
+    /// Adds group `far`'s terms seen from the leaf centre.
+    fn add(&mut self, far: &Far, weight: VeilWeight) {
+        let g = self.centre;
         let s = far.mean[0] * g.x + far.mean[1] * g.y + far.mean[2] * g.z;
         let products = [g.x * g.x, g.y * g.y, g.z * g.z, g.x * g.y, g.x * g.z, g.y * g.z];
         let mut second = f64x4::ZERO;
