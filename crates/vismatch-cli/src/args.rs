@@ -72,15 +72,114 @@ pub(crate) enum PngCompressionArg {
 /// Map a high-dynamic-range picture in absolute units (cd/m²) to a display so
 /// that what a person could see in the scene is what they can see on the
 /// screen (Ward Larson, Rushmeier & Piatko 1997).
+///
+/// Also: `vismatch pcond ...` (pcond's own syntax), and the render-farm steps of a sequence,
+/// `vismatch histogram IN -o F.json` and `vismatch smooth F.json... --out-dir S`
+/// (docs/sequences.md).
 #[derive(Debug, Parser)]
 #[command(name = "vismatch", version, about, max_term_width = 100)]
 pub(crate) struct LowArgs {
-    /// Input picture: RADIANCE .hdr/.pic (RGBE or XYZE), OpenEXR .exr or .pfm.
-    pub(crate) input: PathBuf,
+    /// Input pictures: RADIANCE .hdr/.pic (RGBE or XYZE), OpenEXR .exr or .pfm. More than one
+    /// needs --out-dir.
+    #[arg(required = true, num_args = 1..)]
+    pub(crate) inputs: Vec<PathBuf>,
     /// Output picture; the format follows the extension
     /// (.png .jpg .jpeg .tif .tiff .hdr .exr .pfm).
     #[arg(short, long, value_name = "OUTPUT")]
-    pub(crate) output: PathBuf,
+    pub(crate) output: Option<PathBuf>,
+    /// Write each input to DIR/<stem>.<ext> (many pictures, a few at a time).
+    #[arg(long, value_name = "DIR")]
+    pub(crate) out_dir: Option<PathBuf>,
+    /// The extension, so the format, of --out-dir's outputs.
+    #[arg(long, value_name = "EXT", default_value = "png")]
+    pub(crate) ext: String,
+    /// With --out-dir: write every output, even one newer than its input.
+    #[arg(long)]
+    pub(crate) force: bool,
+    /// With --out-dir: stop at the first input that fails (the default goes on with the others).
+    #[arg(long)]
+    pub(crate) fail_fast: bool,
+    /// With --out-dir: no progress bar and no summary (errors are still printed).
+    #[arg(long, short)]
+    pub(crate) quiet: bool,
+    /// With --out-dir: pictures in flight at once (memory grows with it).
+    #[arg(long, value_name = "N", default_value_t = 2)]
+    pub(crate) jobs: usize,
+    /// With --out-dir: also write each run's report as DIR/<stem>.json.
+    #[arg(long)]
+    pub(crate) reports: bool,
+    /// The inputs are frames of a sequence, in the order given: the eye's adaptation follows
+    /// them over time (docs/sequences.md).
+    #[arg(long)]
+    pub(crate) sequence: bool,
+    #[command(flatten)]
+    pub(crate) temporal: TemporalArgs,
+    /// Map with a sequence's adaptation state for this frame (`vismatch smooth`'s
+    /// S/<stem>.json) instead of the picture's own.
+    #[arg(long, value_name = "STATE.json")]
+    pub(crate) adaptation: Option<PathBuf>,
+    /// Write the mapping: one `world_cd_m2 display_cd_m2` pair a line at each
+    /// histogram bin centre (pcond -x).
+    #[arg(long, value_name = "PATH")]
+    pub(crate) map: Option<PathBuf>,
+    /// Write the run's report as JSON.
+    #[arg(long, value_name = "PATH")]
+    pub(crate) json: Option<PathBuf>,
+    /// Print the decisions and their reasons on stderr.
+    #[arg(long)]
+    pub(crate) explain: bool,
+    /// Bits per channel for PNG (default 8) and TIFF (default 16).
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
+    pub(crate) depth: Option<String>,
+    /// PNG compression effort: fast (default), balanced (smaller files, slower writes) or best
+    /// (smallest, slowest); the pixels are the same (sizes and times: docs/performance.md).
+    #[arg(long, value_enum, default_value = "fast", value_name = "LEVEL")]
+    pub(crate) png_compression: PngCompressionArg,
+    #[command(flatten)]
+    pub(crate) op: OperatorArgs,
+}
+
+/// The time course of a sequence's adaptation (`--sequence`, `vismatch smooth`).
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct TemporalArgs {
+    /// Frames a second of the sequence.
+    #[arg(long, value_name = "F", default_value_t = vismatch_pipeline::temporal::DEFAULT_FPS)]
+    pub(crate) fps: f64,
+    /// Cone time constant of adaptation, seconds (Krawczyk et al. 2005).
+    #[arg(long, value_name = "S", default_value_t = vismatch_pipeline::temporal::TAU_CONE_S)]
+    pub(crate) tau_cone: f64,
+    /// Rod time constant of adaptation, seconds (Krawczyk et al. 2005; larger for the slow
+    /// phase of dark adaptation).
+    #[arg(long, value_name = "S", default_value_t = vismatch_pipeline::temporal::TAU_ROD_S)]
+    pub(crate) tau_rod: f64,
+    /// With --compat pcond: the previous frames' weight in ran2tiff's moving histogram (its -W).
+    #[arg(long, value_name = "W", default_value_t = vismatch_pipeline::temporal::RAN2TIFF_WEIGHT)]
+    pub(crate) history_weight: f64,
+}
+
+impl TemporalArgs {
+    /// The paper mode's model, validated (errors are argument errors).
+    pub(crate) fn model(&self) -> Result<vismatch_pipeline::temporal::TemporalModel, String> {
+        let m = vismatch_pipeline::temporal::TemporalModel {
+            fps: self.fps,
+            tau_cone: self.tau_cone,
+            tau_rod: self.tau_rod,
+        };
+        m.validate().map_err(|e| e.to_string())?;
+        if !(self.history_weight.is_finite() && (0.0..1.0).contains(&self.history_weight)) {
+            return Err(format!(
+                "invalid history weight {} (expected 0 <= weight < 1)",
+                self.history_weight
+            ));
+        }
+        Ok(m)
+    }
+}
+
+/// The options that decide how a picture is mapped (shared by the main command and
+/// `vismatch histogram`, which must measure with the same ones).
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct OperatorArgs {
     /// Contrast ceiling of the histogram adjustment.
     #[arg(long, value_enum, default_value = "human")]
     pub(crate) contrast: ContrastArg,
@@ -136,23 +235,6 @@ pub(crate) struct LowArgs {
     /// cd/m² per unit of R,G,B at EXPOSURE 1 (default 179; 1 for XYZE).
     #[arg(long, value_name = "K")]
     pub(crate) luminance_scale: Option<f64>,
-    /// Write the mapping: one `world_cd_m2 display_cd_m2` pair a line at each
-    /// histogram bin centre (pcond -x).
-    #[arg(long, value_name = "PATH")]
-    pub(crate) map: Option<PathBuf>,
-    /// Write the run's report as JSON.
-    #[arg(long, value_name = "PATH")]
-    pub(crate) json: Option<PathBuf>,
-    /// Print the decisions and their reasons on stderr.
-    #[arg(long)]
-    pub(crate) explain: bool,
-    /// Bits per channel for PNG (default 8) and TIFF (default 16).
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
-    pub(crate) depth: Option<String>,
-    /// PNG compression effort: fast (default), balanced (smaller files, slower writes) or best
-    /// (smallest, slowest); the pixels are the same (sizes and times: docs/performance.md).
-    #[arg(long, value_enum, default_value = "fast", value_name = "LEVEL")]
-    pub(crate) png_compression: PngCompressionArg,
     /// Paper or pcond constants where they differ.
     #[arg(long, value_enum, default_value = "paper")]
     pub(crate) compat: CompatArg,
@@ -195,11 +277,37 @@ fn parse_fov(s: &str) -> Result<(f64, Option<f64>), String> {
     }
 }
 
+/// Where the outputs go.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Dest {
+    /// One input, this output.
+    File(PathBuf),
+    /// Each input to DIR/<stem>.<ext>.
+    Dir(PathBuf),
+}
+
+/// How a run of many pictures behaves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct BatchOptions {
+    pub(crate) force: bool,
+    pub(crate) fail_fast: bool,
+    pub(crate) quiet: bool,
+    pub(crate) jobs: usize,
+    pub(crate) reports: bool,
+}
+
+/// A sequence's time course (`--sequence`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SequenceOptions {
+    pub(crate) model: vismatch_pipeline::temporal::TemporalModel,
+    pub(crate) history_weight: f64,
+}
+
 /// The resolved invocation.
 #[derive(Debug)]
 pub(crate) struct HiArgs {
-    pub(crate) input: PathBuf,
-    pub(crate) output: PathBuf,
+    pub(crate) inputs: Vec<PathBuf>,
+    pub(crate) dest: Dest,
     pub(crate) format: OutputFormat,
     pub(crate) config: Config,
     pub(crate) map: Option<PathBuf>,
@@ -208,17 +316,33 @@ pub(crate) struct HiArgs {
     pub(crate) depth: Option<u8>,
     pub(crate) png_compression: PngCompression,
     pub(crate) strict: bool,
+    pub(crate) batch: BatchOptions,
+    pub(crate) sequence: Option<SequenceOptions>,
+    pub(crate) adaptation: Option<PathBuf>,
+    /// --out-dir's extension, without the dot.
+    pub(crate) ext: String,
 }
 
-impl LowArgs {
-    /// Resolve into a configuration; errors are argument errors (exit 1).
-    pub(crate) fn resolve(self) -> Result<HiArgs, String> {
-        let format = OutputFormat::from_path(&self.output).ok_or_else(|| {
-            format!(
-                "{}: unknown output format (expected .png .jpg .jpeg .tif .tiff .hdr .pic .exr .pfm)",
-                self.output.display()
-            )
-        })?;
+impl HiArgs {
+    /// --out-dir's extension, without the dot.
+    pub(crate) fn format_ext(&self) -> &str {
+        &self.ext
+    }
+}
+
+/// The output format named by `path`'s extension, or the argument error.
+pub(crate) fn format_of(path: &std::path::Path) -> Result<OutputFormat, String> {
+    OutputFormat::from_path(path).ok_or_else(|| {
+        format!(
+            "{}: unknown output format (expected .png .jpg .jpeg .tif .tiff .hdr .pic .exr .pfm)",
+            path.display()
+        )
+    })
+}
+
+impl OperatorArgs {
+    /// The pipeline's configuration; errors are argument errors (exit 1).
+    pub(crate) fn config(&self) -> Result<Config, String> {
         let config = Config {
             compat: match self.compat {
                 CompatArg::Paper => Compat::Paper,
@@ -235,7 +359,7 @@ impl LowArgs {
             display_range: self.display_range,
             fov: self.fov,
             projection: self.projection,
-            view: self.view,
+            view: self.view.clone(),
             luminance_scale: self.luminance_scale,
             bins: self.bins,
             tolerance: self.tolerance,
@@ -257,10 +381,53 @@ impl LowArgs {
         if let Some(v) = &config.view {
             vismatch_pipeline::ViewOptions::parse(v).map_err(|e| format!("--view: {e}"))?;
         }
+        Ok(config)
+    }
+}
+
+impl LowArgs {
+    /// Resolve into a configuration; errors are argument errors (exit 1).
+    pub(crate) fn resolve(self) -> Result<HiArgs, String> {
+        let dest = match (&self.output, &self.out_dir) {
+            (Some(_), Some(_)) => return Err("give -o or --out-dir, not both".to_string()),
+            (None, None) => return Err("no output: give -o OUTPUT or --out-dir DIR".to_string()),
+            (Some(o), None) if self.inputs.len() == 1 => Dest::File(o.clone()),
+            (Some(_), None) => {
+                return Err(format!(
+                    "{} inputs and one -o: give --out-dir DIR for many pictures",
+                    self.inputs.len()
+                ))
+            }
+            (None, Some(d)) => Dest::Dir(d.clone()),
+        };
+        let format = match &dest {
+            Dest::File(o) => format_of(o)?,
+            Dest::Dir(_) => {
+                let ext = self.ext.trim_start_matches('.');
+                format_of(std::path::Path::new(&format!("x.{ext}")))
+                    .map_err(|e| format!("--ext {}", e.trim_start_matches("x.")))?
+            }
+        };
+        if matches!(dest, Dest::Dir(_)) && (self.map.is_some() || self.json.is_some()) {
+            return Err("--map and --json name one file: with --out-dir use --reports".to_string());
+        }
+        if !(1..=64).contains(&self.jobs) {
+            return Err(format!("invalid jobs {} (expected 1 <= N <= 64)", self.jobs));
+        }
+        let model = self.temporal.model()?;
+        let sequence = self
+            .sequence
+            .then_some(SequenceOptions { model, history_weight: self.temporal.history_weight });
+        if self.adaptation.is_some() && (self.sequence || matches!(dest, Dest::Dir(_))) {
+            return Err(
+                "--adaptation maps one frame (-o OUTPUT); --sequence computes its own".to_string()
+            );
+        }
+        let config = self.op.config()?;
         let depth = self.depth.map(|d| if d == "16" { 16 } else { 8 });
         Ok(HiArgs {
-            input: self.input,
-            output: self.output,
+            inputs: self.inputs,
+            dest,
             format,
             config,
             map: self.map,
@@ -272,7 +439,17 @@ impl LowArgs {
                 PngCompressionArg::Balanced => PngCompression::Balanced,
                 PngCompressionArg::Best => PngCompression::Best,
             },
-            strict: self.strict,
+            strict: self.op.strict,
+            batch: BatchOptions {
+                force: self.force,
+                fail_fast: self.fail_fast,
+                quiet: self.quiet,
+                jobs: self.jobs,
+                reports: self.reports,
+            },
+            sequence,
+            adaptation: self.adaptation,
+            ext: self.ext.trim_start_matches('.').to_string(),
         })
     }
 }

@@ -8,9 +8,11 @@
 //! stderr: `vismatch: error: <file>: <what>`.
 
 mod args;
+mod batch;
 mod pcond;
+mod sequence;
 
-use args::{HiArgs, LowArgs};
+use args::{Dest, HiArgs, LowArgs};
 use clap::Parser;
 use std::path::Path;
 use std::process::ExitCode;
@@ -19,16 +21,21 @@ use vismatch_io::{
     read_picture, write_file_atomically, write_picture, Limits, OutputFormat, PictureInfo,
     WriteOptions,
 };
-use vismatch_pipeline::{report::ms_since, run as run_pipeline, PipelineError, RunOptions, Target};
+use vismatch_pipeline::{
+    report::ms_since, run_adapted, Adaptation, PipelineError, RunOptions, Target,
+};
 
 /// A failure, already sorted by exit code.
-enum Failure {
+#[derive(Debug)]
+pub(crate) enum Failure {
     /// Exit 1.
     Usage(String),
     /// Exit 2: the input.
     Input(String),
     /// Exit 3: an output.
     Output(String),
+    /// Already reported on stderr (a run of many pictures): this exit code alone.
+    Reported(u8),
 }
 
 impl Failure {
@@ -37,11 +44,13 @@ impl Failure {
             Failure::Usage(_) => 1,
             Failure::Input(_) => 2,
             Failure::Output(_) => 3,
+            Failure::Reported(c) => *c,
         }
     }
     fn message(&self) -> &str {
         match self {
             Failure::Usage(m) | Failure::Input(m) | Failure::Output(m) => m,
+            Failure::Reported(_) => "",
         }
     }
 }
@@ -86,6 +95,10 @@ where
     if argv.get(1).is_some_and(|a| a == "pcond") {
         return pcond::main(&argv[2..]);
     }
+    // The render-farm steps of a sequence (docs/sequences.md).
+    if argv.get(1).is_some_and(|a| a == "histogram" || a == "smooth") {
+        return finish(sequence::main(&argv));
+    }
     let command_line = argv.iter().map(|a| a.to_string_lossy()).collect::<Vec<_>>().join(" ");
     let low = match LowArgs::try_parse_from(&argv) {
         Ok(a) => a,
@@ -111,7 +124,9 @@ fn finish(result: Result<(), Failure>) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("vismatch: error: {}", f.message());
+            if !matches!(f, Failure::Reported(_)) {
+                eprintln!("vismatch: error: {}", f.message());
+            }
             ExitCode::from(f.code())
         }
     }
@@ -180,22 +195,66 @@ fn write_mapping(path: &Path, mapping: &[[f64; 2]]) -> Result<(), Failure> {
 }
 
 fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
-    let start = Instant::now();
-    for p in std::iter::once(&hi.output).chain(hi.map.iter()).chain(hi.json.iter()) {
-        check_output_dir(p)?;
+    match &hi.dest {
+        Dest::Dir(dir) => batch::run(hi, dir, command_line),
+        Dest::File(output) => {
+            let input = &hi.inputs[0];
+            let frame = Frame { input, output, json: hi.json.as_deref(), map: hi.map.as_deref() };
+            for p in std::iter::once(output).chain(hi.map.iter()).chain(hi.json.iter()) {
+                check_output_dir(p)?;
+            }
+            match &hi.adaptation {
+                None => render(hi, &frame, &hi.config, Adaptation::Own, command_line),
+                Some(state) => {
+                    let state = sequence::read_state(state)?;
+                    let mut config = hi.config.clone();
+                    let mut follow = state.follow(&mut config)?;
+                    let adaptation = match &mut follow {
+                        Some(f) => Adaptation::Follow(&mut **f),
+                        None => Adaptation::Own,
+                    };
+                    render(hi, &frame, &config, adaptation, command_line)
+                }
+            }
+        }
     }
+}
+
+/// One picture's files.
+pub(crate) struct Frame<'a> {
+    pub(crate) input: &'a Path,
+    pub(crate) output: &'a Path,
+    pub(crate) json: Option<&'a Path>,
+    pub(crate) map: Option<&'a Path>,
+}
+
+/// Reads a picture, naming the file in the error.
+pub(crate) fn read_input(input: &Path) -> Result<vismatch_io::HdrPicture, Failure> {
+    read_picture(input, &Limits::default())
+        .map_err(|e| Failure::Input(format!("{}: {}", input.display(), chain(&e))))
+}
+
+/// Maps one picture to its output (and its `--map` and `--json` files) with `config`, its
+/// adaptation levels from `adaptation`.
+pub(crate) fn render(
+    hi: &HiArgs,
+    frame: &Frame<'_>,
+    config: &vismatch_pipeline::Config,
+    adaptation: Adaptation<'_>,
+    command_line: &str,
+) -> Result<(), Failure> {
+    let start = Instant::now();
     let t = Instant::now();
-    let input = hi.input.display().to_string();
-    let pic = read_picture(&hi.input, &Limits::default())
-        .map_err(|e| Failure::Input(format!("{input}: {}", chain(&e))))?;
+    let input = frame.input.display().to_string();
+    let pic = read_input(frame.input)?;
     let read_ms = ms_since(t);
     let header = header_lines(&pic.info, false, command_line.replace(['\n', '\r'], " "));
     let target = if hi.format.is_hdr() { Target::Native } else { Target::Srgb };
-    let mut rendered = run_pipeline(pic, &hi.config, target, RunOptions { strict: hi.strict })
-        .map_err(|e| match e {
-            PipelineError::Config(_) => Failure::Usage(chain(&e)),
-            _ => Failure::Input(format!("{input}: {}", chain(&e))),
-        })?;
+    let opts = RunOptions { strict: hi.strict };
+    let mut rendered = run_adapted(pic, config, target, opts, adaptation).map_err(|e| match e {
+        PipelineError::Config(_) => Failure::Usage(chain(&e)),
+        _ => Failure::Input(format!("{input}: {}", chain(&e))),
+    })?;
     let opts = WriteOptions {
         depth: hi.depth,
         png_compression: hi.png_compression,
@@ -205,13 +264,13 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
         ..WriteOptions::default()
     };
     let t = Instant::now();
-    write_picture(&hi.output, rendered.pixels.view(), hi.format, &opts)
-        .map_err(|e| Failure::Output(format!("{}: {}", hi.output.display(), chain(&e))))?;
+    write_picture(frame.output, rendered.pixels.view(), hi.format, &opts)
+        .map_err(|e| Failure::Output(format!("{}: {}", frame.output.display(), chain(&e))))?;
     let report = &mut rendered.report;
     report.timings_ms.read = Some(read_ms);
     report.timings_ms.write = Some(ms_since(t));
     report.input.path = input;
-    if let Some(m) = &hi.map {
+    if let Some(m) = frame.map {
         write_mapping(m, &report.mapping)?;
     }
     report.timings_ms.total = Some(ms_since(start));
@@ -220,7 +279,7 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
             eprintln!("vismatch: {line}");
         }
     }
-    if let Some(j) = &hi.json {
+    if let Some(j) = frame.json {
         let text = serde_json::to_string_pretty(&*report)
             .map_err(|e| Failure::Output(format!("{}: {e}", j.display())))?;
         write_atomic(j, &(text + "\n"))?;

@@ -3,7 +3,7 @@
 use crate::view::Projection;
 
 /// Which set of constants and rules to follow where the paper and pcond differ.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Compat {
     /// The paper's rules (DESIGN §1): Lmin 10⁻⁴ cd/m², foveal samples only,

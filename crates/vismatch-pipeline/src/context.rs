@@ -36,6 +36,9 @@ pub(crate) struct EffectContext<'a> {
     /// (the veiled or the unveiled samples), and the histogram stage maps with it, since with
     /// the JND-preserving fallback a curve costs milliseconds to build.
     pub(crate) curves: Mutex<Vec<(Vec<f64>, Arc<Made>)>>,
+    /// A sequence's frame: its state's adaptation levels and the histogram its tone curve is
+    /// made from (`None` inside: nothing above the floor).
+    pub(crate) sequence: Option<(Vec<f64>, Option<LogHistogram>)>,
 }
 
 /// A tone curve the analysis made, and its 8-bit output path once a measurement needed it
@@ -152,9 +155,14 @@ impl EffectContext<'_> {
             return Ok(c);
         }
         let spec = &self.rules.histogram;
-        let hg: Option<LogHistogram> = match &self.config.precomputed_histogram {
-            Some(rows) => Some(LogHistogram::from_precomputed(rows, spec)?),
-            None => build_histogram(la, self.inputs, spec)?,
+        let same = |k: &[f64]| {
+            k.len() == la.len() && k.iter().zip(la).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        let given = self.sequence.as_ref().filter(|(levels, _)| same(levels)).map(|(_, h)| h);
+        let hg: Option<LogHistogram> = match (&self.config.precomputed_histogram, given) {
+            (Some(rows), _) => Some(LogHistogram::from_precomputed(rows, spec)?),
+            (None, Some(h)) => h.clone(),
+            (None, None) => build_histogram(la, self.inputs, spec)?,
         };
         let curve = Curve::of(hg, self.config, self.rules, self.plan, self.pixels)?;
         let c = Arc::new(Made { curve, srgb: OnceLock::new() });

@@ -37,4 +37,8 @@ pub enum PipelineError {
     /// The colour stage refused its input.
     #[error("colour: {0}")]
     Mesopic(#[from] vismatch_color::ColorError),
+    /// A sequence's adaptation state that does not fit the frame, or a sequence with nothing
+    /// to adapt to.
+    #[error("adaptation: {0}")]
+    Sequence(String),
 }

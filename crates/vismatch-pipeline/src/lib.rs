@@ -53,6 +53,7 @@ pub mod points;
 pub mod report;
 pub mod rules;
 mod run;
+pub mod temporal;
 mod timing;
 mod veil;
 
@@ -68,6 +69,8 @@ pub use plan::{
 };
 pub use report::Report;
 pub use rules::Rules;
-pub use run::{decide_effects, run, Rendered, RunOptions};
+pub use run::{
+    decide_effects, measure_levels, run, run_adapted, AdaptFn, Adaptation, Rendered, RunOptions,
+};
 pub use vismatch_view::{fovea, view};
 pub use vismatch_view::{Projection, View, ViewOptions};

@@ -14,6 +14,7 @@ use crate::picture::Picture;
 use crate::plan::{Plan, Target};
 use crate::report::{ContrastReport, Report, Timings};
 use crate::rules::{Decider, Rules};
+use crate::temporal::{FovealLevels, FrameState};
 use crate::timing::ms_since;
 use crate::view::{View, ViewSource};
 use crate::{acuity, census, colour, counting, map_pass, mapping, veil, Effect};
@@ -43,6 +44,20 @@ pub struct RunOptions {
     pub strict: bool,
 }
 
+/// Where a run's adaptation levels come from: the picture's own, or a sequence's state
+/// ([`crate::temporal`], docs/sequences.md).
+pub enum Adaptation<'a> {
+    /// The picture's own foveal samples (with the veil): a single picture.
+    Own,
+    /// Called once with the frame's own levels (the foveal samples with the veil, eq 12);
+    /// returns the frame's state, levels on the same grid, and a note for the report. The blur
+    /// (eq 15) and the colour loss (eq 13) use the state's levels, the tone curve its histogram.
+    Follow(&'a mut AdaptFn<'a>),
+}
+
+/// The function of [`Adaptation::Follow`].
+pub type AdaptFn<'a> = dyn FnMut(&FovealLevels) -> Result<(FrameState, String), PipelineError> + 'a;
+
 /// Run the operator on `pic`, consuming it (pixels are mapped in place).
 pub fn run(
     pic: HdrPicture,
@@ -50,12 +65,52 @@ pub fn run(
     target: Target,
     opts: RunOptions,
 ) -> Result<Rendered, PipelineError> {
-    through_effects(pic, config, target, opts, |e, picture| {
+    run_adapted(pic, config, target, opts, Adaptation::Own)
+}
+
+/// The adaptation levels a frame measures for a sequence (the foveal samples with the veil,
+/// before any temporal step: what [`Adaptation::Follow`] is given), without mapping it: the
+/// stages of [`run`] up to the veil. `vismatch histogram`'s work on a render farm.
+pub fn measure_levels(pic: HdrPicture, config: &Config) -> Result<FovealLevels, PipelineError> {
+    let mut measured = None;
+    let mut keep = |levels: &FovealLevels| {
+        measured = Some(levels.clone());
+        Err(PipelineError::Sequence(String::new()))
+    };
+    let outcome = through_effects(
+        pic,
+        config,
+        Target::Srgb,
+        RunOptions::default(),
+        Adaptation::Follow(&mut keep),
+        |_, _| Ok(()),
+    );
+    match (outcome, measured) {
+        (_, Some(levels)) => Ok(levels),
+        (Err(e), None) => Err(e),
+        (Ok(()), None) => Err(PipelineError::Sequence("no levels were measured".to_string())),
+    }
+}
+
+/// [`run`] with its adaptation levels from `adaptation`: a frame of a sequence.
+pub fn run_adapted(
+    pic: HdrPicture,
+    config: &Config,
+    target: Target,
+    opts: RunOptions,
+    adaptation: Adaptation<'_>,
+) -> Result<Rendered, PipelineError> {
+    through_effects(pic, config, target, opts, adaptation, |e, picture| {
         // Histogram of the adaptation (veil included) and the mapping (§4).
-        let veiled = e.effects.veil.applied;
+        let veiled = e.effects.veil.applied || e.relevelled;
         let la = &e.fovea.luminance;
         // The analysis's own curve of these samples, when it made one (never built twice).
         let known = e.counted.after_veil.is_none().then(|| e.ctx.known_curve(la)).flatten();
+        // A sequence's frame maps with its state's histogram (made here if no analysis did).
+        let known = match known {
+            None if e.ctx.sequence.is_some() => Some(e.ctx.curve_for(la)?),
+            k => k,
+        };
         let (plan, pixels) = (e.plan, e.ctx.pixels);
         let known = known.as_deref().map(|m| &m.curve);
         let m = mapping::stage(config, e.rules, plan, la, e.counted, veiled, pixels, known)?;
@@ -74,7 +129,8 @@ pub fn run(
 /// the effects (census, foveal image, counting, and each effect's analysis or pcond's rules).
 /// For tools that only want the decisions, and for benchmarking the analysis on its own.
 pub fn decide_effects(pic: HdrPicture, config: &Config) -> Result<EffectsPlan, PipelineError> {
-    through_effects(pic, config, Target::Srgb, RunOptions::default(), |e, _| Ok(e.effects))
+    let (own, target, opts) = (Adaptation::Own, Target::Srgb, RunOptions::default());
+    through_effects(pic, config, target, opts, own, |e, _| Ok(e.effects))
 }
 
 /// What the stages up to the effects made, for the stages after them.
@@ -87,6 +143,10 @@ struct Effected<'a> {
     stats: LuminanceStats,
     fovea: &'a FovealImage,
     counted: &'a Counted,
+    /// True when a sequence's state replaced the foveal samples' levels.
+    relevelled: bool,
+    /// The sequence's note on the levels, for the report.
+    adaptation_note: Option<String>,
     effects: EffectsPlan,
     /// Census, foveal image, analysis; and each effect's own time.
     ms: [f64; 3],
@@ -100,6 +160,7 @@ fn through_effects<T>(
     config: &Config,
     target: Target,
     opts: RunOptions,
+    adaptation: Adaptation<'_>,
     then: impl FnOnce(Effected<'_>, Picture<'_>) -> Result<T, PipelineError>,
 ) -> Result<T, PipelineError> {
     let rules = Rules::new(config)?;
@@ -118,7 +179,7 @@ fn through_effects<T>(
     drop(census.lum); // the map pass computes each pixel's own luminance
     let ppd = pixels_per_degree(&plan.view, plan.width, plan.height, size.0, size.1);
     let inputs = &counted.inputs;
-    let ctx = EffectContext {
+    let mut ctx = EffectContext {
         config,
         rules: &rules,
         plan: &plan,
@@ -126,12 +187,34 @@ fn through_effects<T>(
         ppd,
         pixels,
         curves: Default::default(),
+        sequence: None,
     };
     let up = counted.upfront.as_ref();
     // Veil (eq 9-12): on the adaptation samples now, on every pixel before the map pass.
     let veil =
         veil::stage(&ctx, &mut fovea, &census.pixels, census.cells.as_ref(), up.map(|p| &p.veil))?;
     drop(census.cells);
+    // A sequence's adaptation state, which follows the eye's time course (crate::temporal).
+    let (mut relevelled, mut adaptation_note) = (false, None);
+    if let Adaptation::Follow(follow) = adaptation {
+        let (fw, fh) = (fovea.width, fovea.height);
+        let own = FovealLevels { width: fw, height: fh, luminance: fovea.luminance.clone() };
+        let (state, note) = follow(&own)?;
+        let FrameState { levels, histogram } = state;
+        levels.validate().map_err(PipelineError::Sequence)?;
+        histogram.validate().map_err(PipelineError::Sequence)?;
+        if (levels.width, levels.height) != (fw, fh) {
+            return Err(PipelineError::Sequence(format!(
+                "the state's foveal grid is {}x{}, the picture's {fw}x{fh} (measured with other \
+                 options or another view?)",
+                levels.width, levels.height
+            )));
+        }
+        relevelled = true;
+        fovea.luminance = levels.luminance;
+        ctx.sequence = Some((fovea.luminance.clone(), histogram.to_log_histogram()?));
+        adaptation_note = Some(note);
+    }
     let fovea = fovea;
     let mut picture = Picture::new(census.pixels);
     if let Some(v) = &veil.veil {
@@ -153,6 +236,8 @@ fn through_effects<T>(
             stats: census.stats,
             fovea: &fovea,
             counted: &counted,
+            relevelled,
+            adaptation_note,
             effects: EffectsPlan { veil: veil.decision, acuity, color },
             ms: [census.ms, fovea_ms, analysis_ms],
             effect_ms: [veil.time.effect_ms, acuity_t.effect_ms, color_t.effect_ms],
@@ -200,6 +285,7 @@ fn assemble(
     };
     let mut decisions: Vec<String> = e.census.repair_note().into_iter().collect();
     decisions.extend(default_view_note(e.plan));
+    decisions.extend(e.adaptation_note.iter().map(|n| format!("adaptation: {n}")));
     let ef = &e.effects;
     for (name, d) in [("veil", &ef.veil), ("acuity", &ef.acuity), ("colour", &ef.color)] {
         decisions.push(format!("{name}: {}", d.reason));
