@@ -15,3 +15,5 @@ mod module_graph;
 mod operator;
 mod pcond_cli;
 mod properties;
+mod sequence_scenes;
+mod sequences;

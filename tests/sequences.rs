@@ -1,0 +1,358 @@
+//! Sequences (docs/sequences.md): temporal adaptation against each frame mapped on its own, and
+//! the command forms: many pictures in one command, `--sequence`, and the three farm steps,
+//! which must give the same bytes.
+
+use crate::sequence_scenes::*;
+use crate::util::{vismatch, write_hdr};
+use std::path::{Path, PathBuf};
+use vismatch::pipeline::temporal::TemporalModel;
+use vismatch::pipeline::{Config, Effect};
+
+/// The discrimination threshold of a tone curve's change, log10 (Mantiuk et al. 2008).
+const THRESHOLD: f64 = 0.0043;
+
+fn effects_off() -> Config {
+    Config { veil: Effect::Off, acuity: Effect::Off, color: Effect::Off, ..Config::default() }
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s[s.len() / 2]
+}
+
+#[test]
+fn render_noise_no_longer_flickers_the_tone_curve() {
+    let mut rng = Lcg::new(1);
+    let frames: Vec<_> = (0..24).map(|_| office(1.0, 0.0, 0.08, &mut rng)).collect();
+    let config = Config::default();
+    let own = curve_changes(&map_frames(frames.clone(), &config, None));
+    let seq = curve_changes(&map_frames(frames, &config, Some(TemporalModel::default())));
+    assert!(median(&own) > THRESHOLD, "each frame on its own flickers: {own:?}");
+    // After the first step away from the first frame's own noise, every change is below it.
+    let later = seq[1..].iter().copied().fold(0.0, f64::max);
+    assert!(later < THRESHOLD, "the sequence's tone curve is steady: {seq:?}");
+    assert!(seq[0] < 2.0 * THRESHOLD, "even the first step is small: {}", seq[0]);
+}
+
+#[test]
+fn a_blinking_lamp_no_longer_pulses_the_rest_of_the_picture() {
+    let mut rng = Lcg::new(2);
+    let frames: Vec<_> = (0..24)
+        .map(|i| office(1.0, if i % 2 == 0 { 5000.0 } else { 0.0 }, 0.0, &mut rng))
+        .collect();
+    let config = effects_off();
+    let own = pulse_outside_lamp(&map_frames(frames.clone(), &config, None)[8..]);
+    let seq = pulse_outside_lamp(&map_frames(frames, &config, Some(TemporalModel::default()))[8..]);
+    assert!(median(&own) > 4.0, "on its own the rest moves with the lamp: {own:?}");
+    let worst = seq.iter().copied().fold(0.0, f64::max);
+    assert!(worst < 1.0, "in a sequence under a code value a frame: {seq:?}");
+}
+
+/// The mean code of a sequence of `n` frames whose light switches from `from` to `to` after
+/// 10, and the steady state of the last frame on its own.
+fn step(from: f32, to: f32, n: usize) -> (Vec<f64>, f64) {
+    let mut rng = Lcg::new(3);
+    let frames: Vec<_> =
+        (0..10 + n).map(|i| office(if i < 10 { from } else { to }, 0.0, 0.0, &mut rng)).collect();
+    let config = Config::default();
+    let steady = mean_code(&map_frames(vec![frames[frames.len() - 1].clone()], &config, None)[0]);
+    let run = map_frames(frames, &config, Some(TemporalModel::default()));
+    (run.iter().map(mean_code).collect(), steady)
+}
+
+#[test]
+fn darkness_is_adapted_to_gradually_and_settles_in_the_documented_time() {
+    // docs/sequences.md: the light switched off settles within 1.5 s (45 frames) at 30 fps.
+    let (means, steady) = step(1.0, 0.001, 75);
+    assert!((means[9] - means[0]).abs() < 1.0, "the first frames start adapted: {means:?}");
+    assert!(means[10] < steady - 10.0, "just after the switch the eye is not yet adapted");
+    let rising = means[10..25].windows(2).all(|w| w[1] >= w[0] - 0.5);
+    assert!(rising, "then the picture brightens as the eye adapts: {:?}", &means[10..25]);
+    let settled = settled_at(&means, steady, 10).expect("settles") - 10;
+    assert!((30..=50).contains(&settled), "settled after {settled} frames: {means:?}");
+}
+
+#[test]
+fn light_is_adapted_to_fast() {
+    // docs/sequences.md: the light switched on settles within about half a second.
+    let (means, steady) = step(0.001, 1.0, 40);
+    assert!(means[10] > steady + 10.0, "dazzled just after the switch: {means:?}");
+    let settled = settled_at(&means, steady, 10).expect("settles") - 10;
+    assert!((5..=20).contains(&settled), "settled after {settled} frames: {means:?}");
+    let (down, steady_down) = step(1.0, 0.001, 75);
+    let down = settled_at(&down, steady_down, 10).expect("settles") - 10;
+    assert!(settled * 2 < down, "faster to light ({settled}) than to the dark ({down})");
+}
+
+/// Frames of a small sequence on disk: a bright office, then the light switched off.
+fn frames_on_disk(dir: &Path, n: usize) -> Vec<PathBuf> {
+    let mut rng = Lcg::new(4);
+    (0..n)
+        .map(|i| {
+            let p = office(if i < 2 { 1.0 } else { 0.01 }, 0.0, 0.04, &mut rng);
+            write_hdr(dir, &format!("f{i:02}.hdr"), &p, Some(VIEW))
+        })
+        .collect()
+}
+
+fn stderr_of(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn a_corrupt_frame_costs_one_line_and_the_others_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut frames = frames_on_disk(dir.path(), 5);
+    std::fs::write(&frames[2], b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 10 +X 10\n").unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    for seq in [false, true] {
+        let mut cmd = vismatch();
+        cmd.args(&frames).arg("--out-dir").arg(&out);
+        if seq {
+            cmd.args(["--sequence", "--force"]);
+        }
+        let o = cmd.output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "a failed input exits 2: {}", stderr_of(&o));
+        let err = stderr_of(&o);
+        let errors: Vec<&str> = err.lines().filter(|l| l.contains("error")).collect();
+        assert_eq!(errors.len(), 1, "one line for the bad frame: {err}");
+        assert!(errors[0].contains("f02.hdr"), "the line names the file: {err}");
+        assert!(err.contains("4 written, 1 failed"), "the summary: {err}");
+        for (i, _) in frames.iter().enumerate() {
+            let png = out.join(format!("f{i:02}.png"));
+            assert_eq!(png.exists(), i != 2, "{}", png.display());
+        }
+        let stray: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| !e.file_name().to_string_lossy().ends_with(".png"))
+            .collect();
+        assert!(stray.is_empty(), "no temporary files left: {stray:?}");
+    }
+    // --fail-fast: one picture at a time, nothing after the bad one is started.
+    frames.truncate(4);
+    let ff = dir.path().join("ff");
+    std::fs::create_dir(&ff).unwrap();
+    let o = vismatch()
+        .args(&frames)
+        .arg("--out-dir")
+        .arg(&ff)
+        .args(["--fail-fast", "--jobs", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr_of(&o));
+    assert!(ff.join("f01.png").exists() && !ff.join("f03.png").exists(), "stopped at f02");
+    assert!(stderr_of(&o).contains("not run (--fail-fast)"), "{}", stderr_of(&o));
+}
+
+#[test]
+fn outputs_newer_than_their_input_are_skipped_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = frames_on_disk(dir.path(), 3);
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let run = |extra: &[&str]| {
+        let o = vismatch().args(&frames).arg("--out-dir").arg(&out).args(extra).output().unwrap();
+        assert!(o.status.success(), "{}", stderr_of(&o));
+        stderr_of(&o)
+    };
+    assert!(run(&["--ext", "hdr"]).contains("3 written"), "first run");
+    let modified = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();
+    let before = modified(&out.join("f01.hdr"));
+    assert!(run(&["--ext", "hdr"]).contains("0 written, 3 skipped"), "second run");
+    assert_eq!(modified(&out.join("f01.hdr")), before, "not rewritten");
+    assert!(run(&["--ext", "hdr", "--force"]).contains("3 written"), "forced");
+    assert!(run(&["--ext", "hdr", "--quiet"]).is_empty(), "--quiet prints nothing");
+}
+
+#[test]
+fn many_pictures_refuse_what_cannot_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = frames_on_disk(dir.path(), 2);
+    let d = dir.path().to_str().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (&["-o", "x.png"], "give --out-dir"),
+        (&["--out-dir", d, "--json", "r.json"], "use --reports"),
+        (&["--out-dir", d, "--ext", "gif"], "unknown output format"),
+        (&["-o", "x.png", "--out-dir", d], "not both"),
+        (&["--out-dir", d, "--jobs", "0"], "invalid jobs"),
+    ];
+    for (args, why) in cases {
+        let o = vismatch().args(&frames).args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert!(stderr_of(&o).contains(why), "{args:?}: {}", stderr_of(&o));
+    }
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    let twin = write_hdr(&sub, "f00.hdr", &office(1.0, 0.0, 0.0, &mut Lcg::new(1)), None);
+    let o = vismatch().arg(&frames[0]).arg(&twin).args(["--out-dir", d]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "two inputs, one output name");
+    assert!(stderr_of(&o).contains("would both be written"), "{}", stderr_of(&o));
+}
+
+/// `vismatch --sequence` on `frames` into `out`, with `extra` options.
+fn sequence_run(frames: &[PathBuf], out: &Path, extra: &[&str]) -> std::process::Output {
+    std::fs::create_dir_all(out).unwrap();
+    let mut cmd = vismatch();
+    cmd.args(frames).arg("--out-dir").arg(out).arg("--sequence").args(extra);
+    cmd.output().unwrap()
+}
+
+/// The three farm steps on `frames` (a corrupt one among them fails its own steps only).
+fn farm_steps(dir: &Path, frames: &[PathBuf], extra: &[&str], out: &Path) {
+    let (m, s) = (dir.join("m"), dir.join("s"));
+    for d in [&m, &s, &out.to_path_buf()] {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    let mut measured = Vec::new();
+    for f in frames {
+        let j = m.join(format!("{}.json", f.file_stem().unwrap().to_string_lossy()));
+        let o = vismatch().arg("histogram").arg(f).arg("-o").arg(&j).args(extra).output().unwrap();
+        if o.status.success() {
+            measured.push(j);
+        } else {
+            assert_eq!(o.status.code(), Some(2), "a bad frame: {}", stderr_of(&o));
+        }
+    }
+    let o = vismatch().arg("smooth").args(&measured).arg("--out-dir").arg(&s).output().unwrap();
+    assert!(o.status.success(), "smooth: {}", stderr_of(&o));
+    for j in &measured {
+        let stem = j.file_stem().unwrap().to_string_lossy().into_owned();
+        let input = frames.iter().find(|f| f.file_stem().unwrap().to_string_lossy() == stem);
+        let o = vismatch()
+            .arg(input.unwrap())
+            .arg("-o")
+            .arg(out.join(format!("{stem}.png")))
+            .arg("--adaptation")
+            .arg(s.join(format!("{stem}.json")))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{stem}: {}", stderr_of(&o));
+    }
+}
+
+fn same_pngs(a: &Path, b: &Path, n: usize, skip: Option<usize>) {
+    for i in (0..n).filter(|i| Some(*i) != skip) {
+        let name = format!("f{i:02}.png");
+        let (x, y) = (std::fs::read(a.join(&name)).unwrap(), std::fs::read(b.join(&name)).unwrap());
+        assert!(x == y, "{name} differs between --sequence and the farm steps");
+    }
+}
+
+#[test]
+fn the_farm_steps_give_the_same_bytes_as_one_sequence() {
+    for extra in [&[][..], &["--compat", "pcond"][..]] {
+        let dir = tempfile::tempdir().unwrap();
+        let frames = frames_on_disk(dir.path(), 6);
+        std::fs::write(&frames[3], b"not a picture").unwrap();
+        let seq = dir.path().join("seq");
+        let o = sequence_run(&frames, &seq, &[&["--jobs", "3"][..], extra].concat());
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr_of(&o));
+        let farm = dir.path().join("farm");
+        farm_steps(dir.path(), &frames, extra, &farm);
+        same_pngs(&seq, &farm, 6, Some(3));
+        // The same bytes for one job and for three.
+        let one = dir.path().join("one");
+        let _ = sequence_run(&frames, &one, &[&["--jobs", "1"][..], extra].concat());
+        same_pngs(&seq, &one, 6, Some(3));
+        // And the sequence is not each frame on its own: the dark frames adapt.
+        let own = dir.path().join("own");
+        std::fs::create_dir_all(&own).unwrap();
+        let _ = vismatch().args(&frames).arg("--out-dir").arg(&own).args(extra).output().unwrap();
+        let differ =
+            |n: &str| std::fs::read(seq.join(n)).unwrap() != std::fs::read(own.join(n)).unwrap();
+        assert!(differ("f02.png"), "{extra:?}: the first dark frame is still adapting");
+    }
+}
+
+#[test]
+fn an_adaptation_state_must_fit_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let frames = frames_on_disk(dir.path(), 2);
+    let (m, s) = (dir.path().join("m.json"), dir.path().join("s"));
+    std::fs::create_dir(&s).unwrap();
+    let ok = |args: &[&std::ffi::OsStr]| {
+        let o = vismatch().args(args).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", stderr_of(&o));
+    };
+    ok(&["histogram".as_ref(), frames[0].as_os_str(), "-o".as_ref(), m.as_os_str()]);
+    ok(&["smooth".as_ref(), m.as_os_str(), "--out-dir".as_ref(), s.as_os_str()]);
+    let state = s.join("f00.json");
+    let out = dir.path().join("o.png");
+    let run = |extra: &[&str], state: &Path| {
+        let mut c = vismatch();
+        c.arg(&frames[0]).arg("-o").arg(&out).arg("--adaptation").arg(state).args(extra);
+        c.output().unwrap()
+    };
+    // Measured at 1° spacing: a run on a ½° grid does not fit.
+    let o = run(&["--fovea-deg", "0.5"], &state);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr_of(&o));
+    assert!(stderr_of(&o).contains("foveal grid"), "{}", stderr_of(&o));
+    let o = run(&["--compat", "pcond"], &state);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr_of(&o));
+    assert!(stderr_of(&o).contains("same --compat"), "{}", stderr_of(&o));
+    // A measurement is not a state, and a damaged file is named.
+    let o = run(&[], &m);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr_of(&o));
+    assert!(stderr_of(&o).contains("expected a state"), "{}", stderr_of(&o));
+    let text = std::fs::read_to_string(&state).unwrap().replacen(
+        "\"luminance\":[",
+        "\"luminance\":[-1,",
+        1,
+    );
+    std::fs::write(&state, text).unwrap();
+    let o = run(&[], &state);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr_of(&o));
+    assert!(stderr_of(&o).contains("f00.json"), "{}", stderr_of(&o));
+    assert!(!out.exists(), "nothing written");
+}
+
+/// The GNU parallel recipe of docs/sequences.md, run as written there. `parallel` comes from
+/// apt (`.ci/run` installs it); without it the test says so, and fails under CI.
+#[test]
+fn the_gnu_parallel_recipe_gives_the_same_bytes() {
+    let has = std::process::Command::new("parallel").arg("--version").output().is_ok();
+    if !has {
+        assert!(std::env::var_os("CI").is_none(), "CI must install GNU parallel");
+        eprintln!("SKIPPED: GNU parallel is not installed (apt-get install parallel)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let frames_dir = dir.path().join("frames");
+    std::fs::create_dir(&frames_dir).unwrap();
+    let frames = frames_on_disk(&frames_dir, 5);
+    let exe = env!("CARGO_BIN_EXE_vismatch");
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sequences.md"))
+        .expect("docs/sequences.md");
+    let recipe = doc
+        .split("<!-- PARALLEL START -->")
+        .nth(1)
+        .and_then(|r| r.split("<!-- PARALLEL END -->").next())
+        .expect("the recipe between its markers");
+    let script: String =
+        recipe.lines().filter(|l| !l.starts_with("```")).collect::<Vec<_>>().join("\n");
+    let o = std::process::Command::new("bash")
+        .arg("-euo")
+        .arg("pipefail")
+        .arg("-c")
+        .arg(&script)
+        .current_dir(dir.path())
+        .env(
+            "PATH",
+            format!(
+                "{}:{}",
+                Path::new(exe).parent().unwrap().display(),
+                std::env::var("PATH").unwrap_or_default()
+            ),
+        )
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "the recipe: {}\n{script}", stderr_of(&o));
+    let seq = dir.path().join("seq");
+    let o = sequence_run(&frames, &seq, &[]);
+    assert!(o.status.success(), "{}", stderr_of(&o));
+    same_pngs(&seq, &dir.path().join("out"), 5, None);
+}
