@@ -87,7 +87,7 @@ fn main() {
 
     // 3. Steps: the light switched off (everything ÷ 1000) after 10 frames, and on again.
     let steps: [(&str, f32, f32, usize); 2] =
-        [("off (÷1000)", 1.0, 0.001, 450), ("on (×1000)", 0.001, 1.0, 60)];
+        [("off (÷1000)", 1.0, 0.001, 90), ("on (×1000)", 0.001, 1.0, 60)];
     let mut curves = Vec::new();
     println!("<!-- STEP START -->");
     println!("| light switched | mean code before | steady state after | settled within 1 code value after | the model's adaptation level within 0.01 log10 after |");
@@ -127,7 +127,7 @@ fn plot(path: &str, curves: &[(&str, Vec<f64>, f64)], fps: f64) {
             .caption(format!("light switched {name}"), ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(35)
-            .y_label_area_size(45)
+            .y_label_area_size(55)
             .build_cartesian_2d(-10.0 / fps..t_max, 0.0..255.0)
             .expect("axes");
         chart

@@ -172,12 +172,13 @@ fn many_pictures_refuse_what_cannot_work() {
     let dir = tempfile::tempdir().unwrap();
     let frames = frames_on_disk(dir.path(), 2);
     let d = dir.path().to_str().unwrap();
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 6] = [
         (&["-o", "x.png"], "give --out-dir"),
         (&["--out-dir", d, "--json", "r.json"], "use --reports"),
         (&["--out-dir", d, "--ext", "gif"], "unknown output format"),
         (&["-o", "x.png", "--out-dir", d], "not both"),
         (&["--out-dir", d, "--jobs", "0"], "invalid jobs"),
+        (&["--out-dir", d, "--sequence", "--fps", "0"], "invalid frame rate"),
     ];
     for (args, why) in cases {
         let o = vismatch().args(&frames).args(args).output().unwrap();
@@ -187,6 +188,9 @@ fn many_pictures_refuse_what_cannot_work() {
     let sub = dir.path().join("sub");
     std::fs::create_dir(&sub).unwrap();
     let twin = write_hdr(&sub, "f00.hdr", &office(1.0, 0.0, 0.0, &mut Lcg::new(1)), None);
+    let o = vismatch().arg(&frames[0]).args(["-o", "x.png", "--sequence"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "a sequence needs --out-dir");
+    assert!(stderr_of(&o).contains("into --out-dir"), "{}", stderr_of(&o));
     let o = vismatch().arg(&frames[0]).arg(&twin).args(["--out-dir", d]).output().unwrap();
     assert_eq!(o.status.code(), Some(1), "two inputs, one output name");
     assert!(stderr_of(&o).contains("would both be written"), "{}", stderr_of(&o));

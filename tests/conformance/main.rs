@@ -20,6 +20,7 @@ mod malformed;
 mod measure;
 mod oracle;
 mod radiance_px;
+mod ran2tiff;
 mod report;
 mod tolerance;
 

@@ -408,6 +408,10 @@ impl LowArgs {
                     .map_err(|e| format!("--ext {}", e.trim_start_matches("x.")))?
             }
         };
+        if matches!(dest, Dest::File(_)) && (self.sequence || self.reports) {
+            let what = if self.sequence { "--sequence maps frames" } else { "--reports writes" };
+            return Err(format!("{what} into --out-dir DIR (one picture: -o OUTPUT --json PATH)"));
+        }
         if matches!(dest, Dest::Dir(_)) && (self.map.is_some() || self.json.is_some()) {
             return Err("--map and --json name one file: with --out-dir use --reports".to_string());
         }

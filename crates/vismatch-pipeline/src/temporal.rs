@@ -342,26 +342,31 @@ pub const RAN2TIFF_FLOOR: f64 = 1e-7;
 pub const RAN2TIFF_MARGIN: f64 = 0.01;
 
 /// The log10 luminances ran2tiff counts for one frame: the picture box-filtered to fit
-/// [`RAN2TIFF_SIZE`] square pixels each way (as `pfilt -1 -x 128 -y 128 -p 1`), those above
-/// [`RAN2TIFF_FLOOR`] cd/m². `lum` is the picture's luminance, cd/m², row-major.
-pub fn ran2tiff_samples(lum: &[f32], width: usize, height: usize) -> Vec<f64> {
-    if width == 0 || height == 0 || lum.len() != width * height {
+/// [`RAN2TIFF_SIZE`] square pixels each way and stored as RGBE (`pfilt -1 -x 128 -y 128 -p 1`),
+/// its luminances (`pvalue -o -b`, × 179) above [`RAN2TIFF_FLOOR`] cd/m². `pixels` are the
+/// picture's raw values, shape (rows, columns, 3); `coef` its cd/m² per raw unit of each channel
+/// ([`crate::luminance_coefficients`]). Non-finite cells are left out.
+pub fn ran2tiff_samples(pixels: ndarray::ArrayView3<'_, f32>, coef: [f64; 3]) -> Vec<f64> {
+    let (height, width, _) = pixels.dim();
+    if width == 0 || height == 0 {
         return Vec::new();
     }
     let (w, h) = ran2tiff_size(width, height);
-    let mut sums = vec![(0.0f64, 0.0f64); w * h];
-    for y in 0..height {
-        let oy = y * h / height;
-        for x in 0..width {
-            let ox = x * w / width;
-            let cell = &mut sums[oy * w + ox];
-            cell.0 += f64::from(lum[y * width + x]);
+    let mut sums = vec![([0.0f64; 3], 0.0f64); w * h];
+    for ((y, x, c), &v) in pixels.indexed_iter() {
+        let cell = &mut sums[(y * h / height) * w + x * w / width];
+        cell.0[c] += f64::from(v);
+        if c == 0 {
             cell.1 += 1.0;
         }
     }
     sums.iter()
         .filter(|(_, n)| *n > 0.0)
-        .map(|(s, n)| s / n)
+        .map(|(s, n)| {
+            let mean = s.map(|v| vismatch_core::cast::to_f32(v / n));
+            let rgb = vismatch_io::rgbe_round_trip(mean);
+            (0..3).map(|c| coef[c] * f64::from(rgb[c])).sum::<f64>()
+        })
         .filter(|&l| l > RAN2TIFF_FLOOR && l.is_finite())
         .map(f64::log10)
         .collect()
@@ -370,14 +375,7 @@ pub fn ran2tiff_samples(lum: &[f32], width: usize, height: usize) -> Vec<f64> {
 /// [`ran2tiff_samples`] of a picture as read, under `config` (its luminance scale): the pcond
 /// mode's measurement of a frame.
 pub fn ran2tiff_measure(pic: &vismatch_io::HdrPicture, config: &crate::Config) -> Vec<f64> {
-    let k = crate::luminance_coefficients(&pic.info, config).map(vismatch_core::cast::to_f32);
-    let lum: Vec<f32> = pic
-        .pixels
-        .as_standard_layout()
-        .as_slice()
-        .map(|px| px.chunks_exact(3).map(|c| k[0] * c[0] + k[1] * c[1] + k[2] * c[2]).collect())
-        .unwrap_or_default();
-    ran2tiff_samples(&lum, pic.width(), pic.height())
+    ran2tiff_samples(pic.pixels.view(), crate::luminance_coefficients(&pic.info, config))
 }
 
 /// The size `pfilt -x 128 -y 128 -p 1` reduces a `width` × `height` picture of square pixels
@@ -544,11 +542,13 @@ mod tests {
     fn ran2tiff_shrinks_to_128_and_drops_the_dark() {
         assert_eq!(ran2tiff_size(256, 192), (128, 96), "landscape");
         assert_eq!(ran2tiff_size(64, 32), (64, 32), "never enlarged");
-        let mut lum = vec![10.0f32; 256 * 192];
-        lum[0] = 0.0;
-        let s = ran2tiff_samples(&lum, 256, 192);
+        let mut px = ndarray::Array3::from_elem((192, 256, 3), 10.0f32);
+        px.slice_mut(ndarray::s![0, 0, ..]).fill(0.0);
+        let coef = [1.0 / 3.0; 3];
+        let s = ran2tiff_samples(px.view(), coef);
         assert_eq!(s.len(), 128 * 96, "every cell counts: {}", s.len());
-        assert!((s[0] - 7.5f64.log10()).abs() < 1e-6, "box mean of 4: {}", s[0]);
-        assert!(ran2tiff_samples(&[0.0; 4], 2, 2).is_empty(), "all below the floor");
+        assert!((s[0] - 7.5f64.log10()).abs() < 1e-3, "box mean of 4, as RGBE: {}", s[0]);
+        let dark = ndarray::Array3::<f32>::zeros((2, 2, 3));
+        assert!(ran2tiff_samples(dark.view(), coef).is_empty(), "all below the floor");
     }
 }
