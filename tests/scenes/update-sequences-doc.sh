@@ -52,9 +52,10 @@ measure() {
 }
 read -r seq100 mem100 < <(measure $(first 100) --out-dir "$tmp/out" --sequence)
 read -r own100 _ < <(measure $(first 100) --out-dir "$tmp/out")
+read -r seq4 mem4 < <(measure $(first 100) --out-dir "$tmp/out" --sequence --jobs 4)
 start=$(date +%s.%N)
-for f in $(first 20); do "$vm" "$f" -o "$tmp/out/one.png"; done
-one20=$(echo "$(date +%s.%N) - $start" | bc)
+for f in $(first 100); do "$vm" "$f" -o "$tmp/out/one.png"; done
+one100=$(printf '%.2f' "$(echo "$(date +%s.%N) - $start" | bc)")
 read -r _ mem10 < <(measure $(first 10) --out-dir "$tmp/out" --sequence)
 read -r seqn memn < <(measure $(first "$frames") --out-dir "$tmp/out" --sequence)
 fps() { echo "scale=1; $1 / $2" | bc; }
@@ -67,12 +68,14 @@ Measured by \`tests/scenes/update-sequences-doc.sh\` on $(nproc) cores ($cpu), r
 |---|---|---|---|---|
 | \`vismatch IN... --out-dir DIR --sequence\` | 100 | ${seq100} s | $(fps 100 "$seq100") | ${mem100} MiB |
 | \`vismatch IN... --out-dir DIR\` (each frame on its own) | 100 | ${own100} s | $(fps 100 "$own100") | |
-| \`vismatch IN -o OUT\`, one process a frame | 20 | ${one20} s | $(fps 20 "$one20") | |
+| \`vismatch IN -o OUT\`, one process a frame | 100 | ${one100} s | $(fps 100 "$one100") | |
+| \`--sequence --jobs 4\` | 100 | ${seq4} s | $(fps 100 "$seq4") | ${mem4} MiB |
 | \`--sequence\` | 10 | | | ${mem10} MiB |
 | \`--sequence\` | $frames | ${seqn} s | $(fps "$frames" "$seqn") | ${memn} MiB |
 
-Memory stays flat: two frames are in flight whatever the length, and the state carried from
-frame to frame is the foveal levels and a histogram (kilobytes).
+Memory stays flat: two frames are in flight whatever the length (four with \`--jobs 4\`), and
+the state carried from frame to frame is the foveal levels and a histogram (kilobytes). Half
+the frames are the dimmed office, where the blur and the colour loss apply.
 MD
 python3 "$here/replace_table.py" "$doc" "$tmp/scale.md" SCALE
 echo "update-sequences-doc.sh: $doc updated" >&2

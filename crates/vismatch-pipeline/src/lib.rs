@@ -14,6 +14,10 @@
 //! to the 8-bit output (docs/auto-effects.md); [`effects`] the decisions' shape
 //! and pcond's own rules.
 //!
+//! Sequences (docs/sequences.md): [`run_adapted`] maps a frame with its adaptation state from
+//! [`temporal`] (the eye's time course, or ran2tiff's moving histogram under pcond's rules);
+//! [`measure_levels`] is what a frame contributes to that state.
+//!
 //! ```
 //! use ndarray::Array3;
 //! use vismatch_io::{HdrPicture, PictureFormat, PictureInfo};
