@@ -382,3 +382,53 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(24), failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The ceilings hold through a sequence too (docs/sequences.md): frames of one picture
+    /// scaled up and down by up to four decades (a light switched, the sun behind a cloud), some
+    /// of them black, mapped with their temporal state: every frame's mapping keeps under its
+    /// ceiling, is monotonic and within the display, and every output is finite.
+    #[test]
+    fn sequences_keep_under_the_ceiling(
+        p in picture(-3.0, 8.0, 4),
+        human in any::<bool>(),
+        scales in prop::collection::vec(prop_oneof![1 => Just(0.0f32), 6 => -4.0f32..4.0], 2..5),
+        probes in prop::collection::vec(-0.1f64..1.1, 32),
+    ) {
+        use vismatch::pipeline::temporal::{Adapter, FovealLevels, TemporalModel};
+        use vismatch::pipeline::{run_adapted, Adaptation};
+        let config = Config {
+            contrast: if human { Contrast::Human } else { Contrast::Linear },
+            fov: Some((60.0, None)),
+            ..Config::default()
+        };
+        let mut adapter = Adapter::for_config(TemporalModel::default(), &config).expect("valid");
+        for s in scales {
+            let k = if s == 0.0 { 0.0 } else { 10f32.powf(s) };
+            let pic = HdrPicture {
+                pixels: p.mapv(|v| v * k),
+                info: PictureInfo::new(PictureFormat::RadianceRgbe),
+            };
+            let mut follow = |own: &FovealLevels| Ok((adapter.next(own).0, String::new()));
+            let r = run_adapted(pic, &config, Target::Srgb, RunOptions::default(), Adaptation::Follow(&mut follow))
+                .expect("a frame maps");
+            prop_assert!(r.pixels.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)), "pixels in [0, 1]");
+            if r.report.contrast.operator == OperatorKind::Black {
+                continue;
+            }
+            let [lo, hi] = r.report.contrast.histogram_range;
+            let (blo, bhi) = (lo.ln(), hi.ln());
+            let mut xs: Vec<f64> = probes.iter().map(|t| blo + t * (bhi - blo)).collect();
+            xs.extend(r.report.mapping.iter().map(|[lw, _]| lw.ln()));
+            xs.sort_by(f64::total_cmp);
+            let mut last = 0.0;
+            for x in xs {
+                let ld = check_ceiling_at(&r, human, x.exp(), (1.0, 100.0))?;
+                prop_assert!(ld >= last, "not monotonic at Lw {}", x.exp());
+                last = ld;
+            }
+        }
+    }
+}

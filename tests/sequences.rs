@@ -314,49 +314,70 @@ fn an_adaptation_state_must_fit_the_run() {
     assert!(!out.exists(), "nothing written");
 }
 
-/// The GNU parallel recipe of docs/sequences.md, run as written there. `parallel` comes from
-/// apt (`.ci/run` installs it); without it the test says so, and fails under CI.
+/// The text of docs/sequences.md between its `KEY` markers, code fences dropped.
+fn doc_block(key: &str) -> String {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sequences.md"))
+        .expect("docs/sequences.md");
+    let block = doc
+        .split(&format!("<!-- {key} START -->"))
+        .nth(1)
+        .and_then(|r| r.split(&format!("<!-- {key} END -->")).next())
+        .unwrap_or_else(|| panic!("the {key} block of docs/sequences.md"));
+    block.lines().filter(|l| !l.starts_with("```")).collect::<Vec<_>>().join("\n")
+}
+
+/// Runs `script` with bash in `dir`, the built `vismatch` first on PATH, with `env`.
+fn bash(dir: &Path, script: &str, env: &[(&str, String)]) {
+    let exe = Path::new(env!("CARGO_BIN_EXE_vismatch"));
+    let path = std::env::var("PATH").unwrap_or_default();
+    let o = std::process::Command::new("bash")
+        .args(["-euo", "pipefail", "-c", script])
+        .current_dir(dir)
+        .env("PATH", format!("{}:{path}", exe.parent().unwrap().display()))
+        .envs(env.iter().map(|(k, v)| (*k, v)))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{script}\n{}", stderr_of(&o));
+}
+
+/// The farm recipes of docs/sequences.md, run as written there, give the bytes of
+/// `--sequence`: the GNU parallel lines (`parallel` comes from apt, which `.ci/run` installs;
+/// without it that part says so, and fails under CI), and the two Slurm scripts run as Slurm
+/// runs them, every array task with its `SLURM_ARRAY_TASK_ID` and `STEP`.
 #[test]
-fn the_gnu_parallel_recipe_gives_the_same_bytes() {
-    let has = std::process::Command::new("parallel").arg("--version").output().is_ok();
-    if !has {
-        assert!(std::env::var_os("CI").is_none(), "CI must install GNU parallel");
-        eprintln!("SKIPPED: GNU parallel is not installed (apt-get install parallel)");
-        return;
-    }
+fn the_farm_recipes_give_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
     let frames_dir = dir.path().join("frames");
     std::fs::create_dir(&frames_dir).unwrap();
     let frames = frames_on_disk(&frames_dir, 5);
-    let exe = env!("CARGO_BIN_EXE_vismatch");
-    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sequences.md"))
-        .expect("docs/sequences.md");
-    let recipe = doc
-        .split("<!-- PARALLEL START -->")
-        .nth(1)
-        .and_then(|r| r.split("<!-- PARALLEL END -->").next())
-        .expect("the recipe between its markers");
-    let script: String =
-        recipe.lines().filter(|l| !l.starts_with("```")).collect::<Vec<_>>().join("\n");
-    let o = std::process::Command::new("bash")
-        .arg("-euo")
-        .arg("pipefail")
-        .arg("-c")
-        .arg(&script)
-        .current_dir(dir.path())
-        .env(
-            "PATH",
-            format!(
-                "{}:{}",
-                Path::new(exe).parent().unwrap().display(),
-                std::env::var("PATH").unwrap_or_default()
-            ),
-        )
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "the recipe: {}\n{script}", stderr_of(&o));
     let seq = dir.path().join("seq");
     let o = sequence_run(&frames, &seq, &[]);
     assert!(o.status.success(), "{}", stderr_of(&o));
+
+    let slurm = dir.path().join("slurm");
+    std::fs::create_dir(&slurm).unwrap();
+    for d in ["measure", "state", "out"] {
+        std::fs::create_dir(slurm.join(d)).unwrap();
+    }
+    let list: String = frames.iter().map(|f| format!("{}\n", f.display())).collect();
+    std::fs::write(slurm.join("frames.txt"), list).unwrap();
+    let (array, smooth) = (doc_block("SLURM ARRAY"), doc_block("SLURM SMOOTH"));
+    for step in ["measure", "map"] {
+        if step == "map" {
+            bash(&slurm, &smooth, &[]);
+        }
+        for task in 1..=frames.len() {
+            let env = [("STEP", step.to_string()), ("SLURM_ARRAY_TASK_ID", task.to_string())];
+            bash(&slurm, &array, &env);
+        }
+    }
+    same_pngs(&seq, &slurm.join("out"), 5, None);
+
+    if std::process::Command::new("parallel").arg("--version").output().is_err() {
+        assert!(std::env::var_os("CI").is_none(), "CI must install GNU parallel");
+        eprintln!("SKIPPED: the GNU parallel recipe (apt-get install parallel)");
+        return;
+    }
+    bash(dir.path(), &doc_block("PARALLEL"), &[]);
     same_pngs(&seq, &dir.path().join("out"), 5, None);
 }
