@@ -37,45 +37,57 @@ done
 # Scale.
 "$bin/pfilt" -x 1024 -y 768 -1 "${pics[0]}" > "$tmp/a.hdr"
 "$bin/pfilt" -x 1024 -y 768 -1 "${pics[1]}" > "$tmp/b.hdr"
-mkdir -p "$tmp/in" "$tmp/out"
+mkdir -p "$tmp/bright" "$tmp/dim" "$tmp/long" "$tmp/out"
+for ((i = 0; i < 100; i++)); do
+	ln -s "$tmp/a.hdr" "$(printf '%s/bright/f%05d.hdr' "$tmp" "$i")"
+	ln -s "$tmp/b.hdr" "$(printf '%s/dim/f%05d.hdr' "$tmp" "$i")"
+done
 for ((i = 0; i < frames; i++)); do
-	src=a; (( (i / 50) % 2 == 1 )) && src=b
-	ln -s "$tmp/$src.hdr" "$(printf '%s/in/f%05d.hdr' "$tmp" "$i")"
+	src=a; (( (i / 250) % 2 == 1 )) && src=b
+	ln -s "$tmp/$src.hdr" "$(printf '%s/long/f%05d.hdr' "$tmp" "$i")"
 done
 vm="$repo/target/release/vismatch"
-first() { ls "$tmp"/in/*.hdr | head -n "$1"; }
 # One run: seconds and peak resident memory (MiB) of `vismatch ARGS...`.
 measure() {
 	/usr/bin/time -f '%e %M' -o "$tmp/time" "$vm" "$@" --quiet --force
 	read -r secs kib < "$tmp/time"
 	echo "$secs $((kib / 1024))"
 }
-read -r seq100 mem100 < <(measure $(first 100) --out-dir "$tmp/out" --sequence)
-read -r own100 _ < <(measure $(first 100) --out-dir "$tmp/out")
-read -r seq4 mem4 < <(measure $(first 100) --out-dir "$tmp/out" --sequence --jobs 4)
-start=$(date +%s.%N)
-for f in $(first 100); do "$vm" "$f" -o "$tmp/out/one.png"; done
-one100=$(printf '%.2f' "$(echo "$(date +%s.%N) - $start" | bc)")
-read -r _ mem10 < <(measure $(first 10) --out-dir "$tmp/out" --sequence)
-read -r seqn memn < <(measure $(first "$frames") --out-dir "$tmp/out" --sequence)
 fps() { echo "scale=1; $1 / $2" | bc; }
+rows=""
+for set in bright dim; do
+	name="the office"; [[ $set == dim ]] && name="the office dimmed (blur and colour loss apply)"
+	read -r seq mem < <(measure "$tmp/$set"/*.hdr --out-dir "$tmp/out" --sequence)
+	read -r own _ < <(measure "$tmp/$set"/*.hdr --out-dir "$tmp/out")
+	read -r seq4 mem4 < <(measure "$tmp/$set"/*.hdr --out-dir "$tmp/out" --sequence --jobs 4)
+	start=$(date +%s.%N)
+	for f in "$tmp/$set"/*.hdr; do "$vm" "$f" -o "$tmp/out/one.png"; done
+	one=$(printf '%.2f' "$(echo "$(date +%s.%N) - $start" | bc)")
+	rows+="| $name | \`IN... --out-dir DIR --sequence\` | 100 | ${seq} s | $(fps 100 "$seq") | ${mem} MiB |"$'\n'
+	rows+="| | \`IN... --out-dir DIR\` (each frame on its own) | 100 | ${own} s | $(fps 100 "$own") | |"$'\n'
+	rows+="| | \`IN -o OUT\`, one process a frame | 100 | ${one} s | $(fps 100 "$one") | |"$'\n'
+	rows+="| | \`--sequence --jobs 4\` | 100 | ${seq4} s | $(fps 100 "$seq4") | ${mem4} MiB |"$'\n'
+done
+read -r _ mem10 < <(measure $(ls "$tmp"/long/*.hdr | head -n 10) --out-dir "$tmp/out" --sequence)
+read -r seqn memn < <(measure "$tmp"/long/*.hdr --out-dir "$tmp/out" --sequence)
+rows+="| both, in turns of 250 frames | \`--sequence\` | 10 | | | ${mem10} MiB |"$'\n'
+rows+="| | \`--sequence\` | $frames | ${seqn} s | $(fps "$frames" "$seqn") | ${memn} MiB |"
 cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
+load=$(cut -d' ' -f1-3 /proc/loadavg)
 cat > "$tmp/scale.md" <<MD
-Measured by \`tests/scenes/update-sequences-doc.sh\` on $(nproc) cores ($cpu), release build,
-1024×768 frames to 8-bit PNG, default options (\`--jobs 2\`):
+Measured by \`tests/scenes/update-sequences-doc.sh\` on $(nproc) cores ($cpu; load average
+$load when it ended, about 1 of it the machine's own at rest), release build, 1024×768 frames
+to 8-bit PNG, default options (\`--jobs 2\`):
 
-| run | frames | time | frames a second | peak memory |
-|---|---|---|---|---|
-| \`vismatch IN... --out-dir DIR --sequence\` | 100 | ${seq100} s | $(fps 100 "$seq100") | ${mem100} MiB |
-| \`vismatch IN... --out-dir DIR\` (each frame on its own) | 100 | ${own100} s | $(fps 100 "$own100") | |
-| \`vismatch IN -o OUT\`, one process a frame | 100 | ${one100} s | $(fps 100 "$one100") | |
-| \`--sequence --jobs 4\` | 100 | ${seq4} s | $(fps 100 "$seq4") | ${mem4} MiB |
-| \`--sequence\` | 10 | | | ${mem10} MiB |
-| \`--sequence\` | $frames | ${seqn} s | $(fps "$frames" "$seqn") | ${memn} MiB |
+| frames | run | count | time | frames a second | peak memory |
+|---|---|---|---|---|---|
+$rows
 
 Memory stays flat: two frames are in flight whatever the length (four with \`--jobs 4\`), and
-the state carried from frame to frame is the foveal levels and a histogram (kilobytes). Half
-the frames are the dimmed office, where the blur and the colour loss apply.
+the state carried from frame to frame is the foveal levels and a histogram (kilobytes). One
+command beats a process a frame by overlapping one frame's reading and writing with another's
+stages; a sequence costs no more than its frames on their own (the middle step takes well under
+a millisecond a frame).
 MD
 python3 "$here/replace_table.py" "$doc" "$tmp/scale.md" SCALE
 echo "update-sequences-doc.sh: $doc updated" >&2
