@@ -17,3 +17,4 @@ mod pcond_cli;
 mod properties;
 mod sequence_scenes;
 mod sequences;
+mod visibility;

@@ -58,6 +58,15 @@ pub(crate) enum CeilingRuleArg {
     Paper,
 }
 
+/// The glare spread model.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum VeilModelArg {
+    /// The paper's eq 9 (Stiles-Holladay 10/θ²).
+    Paper,
+    /// The CIE general disability glare equation.
+    Cie,
+}
+
 /// How hard the PNG writer compresses (same pixels, different size and time).
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(crate) enum PngCompressionArg {
@@ -128,6 +137,23 @@ pub(crate) struct LowArgs {
     /// Print the decisions and their reasons on stderr.
     #[arg(long)]
     pub(crate) explain: bool,
+    /// Write the scene's local contrast in JNDs at the eye's adaptation, per pixel: a
+    /// false-colour picture with a legend (.png .jpg .tif) or the numbers (.pfm .exr .hdr).
+    #[arg(long, value_name = "PATH")]
+    pub(crate) visibility: Option<PathBuf>,
+    /// Write where the display shows less visible contrast than the scene: scene JNDs less
+    /// display JNDs, per pixel (formats as --visibility).
+    #[arg(long, value_name = "PATH")]
+    pub(crate) visibility_loss: Option<PathBuf>,
+    /// Write the scene's luminance in cd/m² in false colour on a log scale with a legend
+    /// (falsecolor -log), or the numbers (.pfm .exr .hdr).
+    #[arg(long, value_name = "PATH")]
+    pub(crate) falsecolor: Option<PathBuf>,
+    /// Report on named targets: a JSON list of {"name": ..., "rect": [x, y, width, height]}
+    /// in pixels from the top-left corner (their luminance, surround, contrast in JNDs and
+    /// whether they are visible, in --explain and the report's "targets").
+    #[arg(long, value_name = "FILE.json")]
+    pub(crate) targets: Option<PathBuf>,
     /// Bits per channel for PNG (default 8) and TIFF (default 16).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
     pub(crate) depth: Option<String>,
@@ -254,6 +280,18 @@ pub(crate) struct OperatorArgs {
     /// pcond).
     #[arg(long, value_enum, value_name = "RULE")]
     pub(crate) ceiling_rule: Option<CeilingRuleArg>,
+    /// The observer's age in years: the veil grows with it (CIE 146:2002) and so do the
+    /// thresholds of the visibility analysis (Adrian). Default: the paper's observer.
+    #[arg(long, value_name = "YEARS")]
+    pub(crate) age: Option<f64>,
+    /// The glare spread model: the paper's eq 9 (Stiles-Holladay, aged by --age), or the CIE
+    /// general disability glare equation (--age, default 25, and --pigment; summed pair by pair).
+    #[arg(long, value_enum, default_value = "paper", value_name = "MODEL")]
+    pub(crate) veil_model: VeilModelArg,
+    /// The eye's pigmentation for --veil-model cie: 0 black, 0.5 brown, 1.0 light, 1.2 very
+    /// light blue.
+    #[arg(long, value_name = "P", default_value_t = 0.5)]
+    pub(crate) pigment: f64,
     /// Spacing of the foveal (adaptation) samples in degrees: the paper's 1, or finer for
     /// accuracy (0.5, 0.25; the veil's cost grows with the square of the sample count).
     #[arg(long, value_name = "DEG", default_value_t = 1.0)]
@@ -304,7 +342,7 @@ pub(crate) struct SequenceOptions {
 }
 
 /// The resolved invocation.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub(crate) struct HiArgs {
     pub(crate) inputs: Vec<PathBuf>,
     pub(crate) dest: Dest,
@@ -321,6 +359,25 @@ pub(crate) struct HiArgs {
     pub(crate) adaptation: Option<PathBuf>,
     /// --out-dir's extension, without the dot.
     pub(crate) ext: String,
+    /// The visibility maps' paths.
+    pub(crate) maps: MapPaths,
+    /// The targets file.
+    pub(crate) targets: Option<PathBuf>,
+}
+
+/// Where the visibility maps go (`--visibility`, `--visibility-loss`, `--falsecolor`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct MapPaths {
+    pub(crate) visibility: Option<PathBuf>,
+    pub(crate) loss: Option<PathBuf>,
+    pub(crate) falsecolor: Option<PathBuf>,
+}
+
+impl MapPaths {
+    /// Each path with its format.
+    pub(crate) fn each(&self) -> impl Iterator<Item = &PathBuf> {
+        self.visibility.iter().chain(self.loss.iter()).chain(self.falsecolor.iter())
+    }
 }
 
 impl HiArgs {
@@ -375,6 +432,12 @@ impl OperatorArgs {
             acuity: self.acuity.effect(),
             acuity_exact: self.acuity_exact,
             color: self.color.effect(),
+            age: self.age,
+            veil_model: match self.veil_model {
+                VeilModelArg::Paper => vismatch_pipeline::VeilModel::Paper,
+                VeilModelArg::Cie => vismatch_pipeline::VeilModel::Cie,
+            },
+            pigment: self.pigment,
             ..Config::default()
         };
         config.validate().map_err(|e| e.to_string())?;
@@ -411,6 +474,19 @@ impl LowArgs {
         if matches!(dest, Dest::File(_)) && (self.sequence || self.reports) {
             let what = if self.sequence { "--sequence maps frames" } else { "--reports writes" };
             return Err(format!("{what} into --out-dir DIR (one picture: -o OUTPUT --json PATH)"));
+        }
+        let maps = MapPaths {
+            visibility: self.visibility.clone(),
+            loss: self.visibility_loss.clone(),
+            falsecolor: self.falsecolor.clone(),
+        };
+        for p in maps.each() {
+            format_of(p)?;
+        }
+        if matches!(dest, Dest::Dir(_)) && maps.each().next().is_some() {
+            return Err("--visibility, --visibility-loss and --falsecolor name one file: map one \
+                        picture with -o"
+                .to_string());
         }
         if matches!(dest, Dest::Dir(_)) && (self.map.is_some() || self.json.is_some()) {
             return Err("--map and --json name one file: with --out-dir use --reports".to_string());
@@ -454,6 +530,8 @@ impl LowArgs {
             sequence,
             adaptation: self.adaptation,
             ext: self.ext.trim_start_matches('.').to_string(),
+            maps,
+            targets: self.targets,
         })
     }
 }

@@ -21,6 +21,8 @@ use vismatch_io::{
     read_picture, write_file_atomically, write_picture, Limits, OutputFormat, PictureInfo,
     WriteOptions,
 };
+use vismatch_pipeline::falsecolor::{self, LogScale};
+use vismatch_pipeline::visibility::{NamedRect, VisibilityMaps};
 use vismatch_pipeline::{
     report::ms_since, run_adapted, Adaptation, PipelineError, RunOptions, Target,
 };
@@ -194,13 +196,38 @@ fn write_mapping(path: &Path, mapping: &[[f64; 2]]) -> Result<(), Failure> {
     write_atomic(path, &text)
 }
 
+/// Reads a `--targets` file: a JSON list of `{"name", "rect": [x, y, width, height]}`.
+fn read_targets(path: &Path) -> Result<Vec<NamedRect>, Failure> {
+    let bad = |why: String| Failure::Input(format!("{}: {why}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let targets: Vec<NamedRect> = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("not a list of {{\"name\", \"rect\": [x, y, w, h]}}: {e}")))?;
+    if let Some(t) = targets.iter().find(|t| t.rect[2] == 0 || t.rect[3] == 0) {
+        return Err(bad(format!("target '{}' has an empty rectangle", t.name)));
+    }
+    Ok(targets)
+}
+
+/// The configuration with the visibility analysis `hi` asks for.
+fn with_visibility(hi: &HiArgs) -> Result<vismatch_pipeline::Config, Failure> {
+    let mut config = hi.config.clone();
+    config.visibility.maps = hi.maps.each().next().is_some();
+    if let Some(t) = &hi.targets {
+        config.visibility.targets = read_targets(t)?;
+    }
+    Ok(config)
+}
+
 fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
+    let config = with_visibility(hi)?;
+    let hi = &HiArgs { config, ..hi.clone() };
     match &hi.dest {
         Dest::Dir(dir) => batch::run(hi, dir, command_line),
         Dest::File(output) => {
             let input = &hi.inputs[0];
             let frame = Frame { input, output, json: hi.json.as_deref(), map: hi.map.as_deref() };
-            for p in std::iter::once(output).chain(hi.map.iter()).chain(hi.json.iter()) {
+            let outputs = std::iter::once(output).chain(hi.map.iter()).chain(hi.json.iter());
+            for p in outputs.chain(hi.maps.each()) {
                 check_output_dir(p)?;
             }
             match &hi.adaptation {
@@ -279,10 +306,50 @@ pub(crate) fn render(
             eprintln!("vismatch: {line}");
         }
     }
+    if let Some(maps) = &rendered.visibility {
+        write_maps(hi, maps)?;
+    }
     if let Some(j) = frame.json {
         let text = serde_json::to_string_pretty(&*report)
             .map_err(|e| Failure::Output(format!("{}: {e}", j.display())))?;
         write_atomic(j, &(text + "\n"))?;
     }
     Ok(())
+}
+
+/// Writes the visibility maps `hi` names: false colour with a legend for 8/16-bit formats, the
+/// numbers (the same value in each channel) for floating-point ones.
+fn write_maps(hi: &HiArgs, maps: &VisibilityMaps) -> Result<(), Failure> {
+    let loss;
+    let each: [(&Option<std::path::PathBuf>, &[f32], LogScale); 3] = [
+        (&hi.maps.visibility, &maps.scene_jnd, jnd_scale()),
+        (
+            &hi.maps.loss,
+            {
+                loss = maps.loss();
+                &loss
+            },
+            jnd_scale(),
+        ),
+        (&hi.maps.falsecolor, &maps.luminance, LogScale::fitting(&maps.luminance, 4.0, "cd/m2")),
+    ];
+    for (path, values, scale) in each {
+        let Some(path) = path else { continue };
+        let format = args::format_of(path).map_err(Failure::Usage)?;
+        let (w, h) = (maps.width, maps.height);
+        let pixels = if format.is_hdr() {
+            ndarray::Array3::from_shape_fn((h, w, 3), |(y, x, _)| values[y * w + x])
+        } else {
+            falsecolor::to_linear(&falsecolor::render(values, w, h, &scale))
+        };
+        write_picture(path, pixels.view(), format, &WriteOptions::default())
+            .map_err(|e| Failure::Output(format!("{}: {}", path.display(), chain(&e))))?;
+    }
+    Ok(())
+}
+
+/// The JND maps' scale: 0.1 to 100 JNDs (below a tenth of a JND is invisible, above a hundred
+/// plain to anyone).
+fn jnd_scale() -> LogScale {
+    LogScale { top: 2.0, decades: 3.0, steps: 6, unit: "JND".to_string() }
 }

@@ -68,6 +68,9 @@ mod tree;
 pub use apply::{apply_to_picture, apply_to_picture_with, VeilEdges};
 pub use error::GlareError;
 pub use estimate::{veil_estimate, ESTIMATE_ERROR, NEAR_BLOCKS};
-pub use params::{VeilParams, VeilWeight, MIN_SEPARATION};
+pub use params::{
+    stiles_holladay_age_factor, uniform_field_veil, CieGlare, VeilParams, VeilWeight,
+    FOVEA_RADIUS_DEG, MIN_SEPARATION,
+};
 pub use sum::{adapt, veil};
 pub use tree::{error_bound, veil_with, VeilSum};

@@ -32,7 +32,7 @@ const THETA2_FACTOR: [f64; 9] = [
 
 /// The glare spread function of eq 9: how much a source at angle θ from the line of sight adds to
 /// the veil there (Holladay's formula, up to a constant that the normalisation removes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum VeilWeight {
     /// w = cos θ / θ², θ in radians (eq 9 as written). θ² = 4 asin²(√h), h = (1 − cos θ)/2,
     /// comes from a polynomial accurate to 7.1·10⁻⁹ relative up to 90°, which keeps the O(n²)
@@ -43,6 +43,73 @@ pub enum VeilWeight {
     /// approximation. Since 2 − 2 cos θ < θ² it weighs more than [`VeilWeight::Exact`], by the
     /// factor (θ/2 / sin(θ/2))²: under 1 % up to 19.7°, 23.4 % at 90° (π²/8).
     Paper,
+    /// w = cos θ · f(θ), f the CIE general disability glare equation of an observer
+    /// ([`CieGlare::spread`], CIE 146:2002). Summed directly (its steep 10/θ³ term has no
+    /// grouped sum here); one `acos` per pair.
+    Cie(CieGlare),
+}
+
+/// An observer of the CIE general disability glare equation (CIE 146:2002, as summarised by
+/// Vos 2003): `Lv/E = 10/θ³ + (5/θ² + 0.1·p/θ)·(1 + (A/62.5)⁴) + 0.0025·p` sr⁻¹, θ in
+/// degrees (valid 0.1°-100°), A the age in years, p the eye's pigmentation (0 black eyes, 0.5
+/// brown, 1.0 light, 1.2 very light blue).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CieGlare {
+    /// Age, years.
+    pub age: f64,
+    /// Pigmentation factor.
+    pub pigment: f64,
+}
+
+/// The fovea's radius, degrees: the veil comes from outside it (eq 9's uniform-field integral
+/// runs from here to 90°).
+pub const FOVEA_RADIUS_DEG: f64 = 0.5;
+
+impl CieGlare {
+    /// The age factor of the equation's 1/θ² and 1/θ terms, 1 + (A/62.5)⁴.
+    pub fn age_factor(&self) -> f64 {
+        1.0 + (self.age / 62.5).powi(4)
+    }
+
+    /// Lv/E at `theta_deg` degrees, sr⁻¹ (θ floored at the equation's 0.1°).
+    pub fn spread(&self, theta_deg: f64) -> f64 {
+        let t = theta_deg.max(0.1);
+        10.0 / (t * t * t)
+            + (5.0 / (t * t) + 0.1 * self.pigment / t) * self.age_factor()
+            + 0.0025 * self.pigment
+    }
+
+    /// The veil of a uniform field of unit luminance outside the fovea, ∫ f(θ) cos θ dω from
+    /// [`FOVEA_RADIUS_DEG`] to 90°: the share of the surround that becomes veil, this
+    /// observer's replacement for eq 9's 0.087 (which is the same integral of the
+    /// Stiles-Holladay 10/θ²). Simpson's rule on ln θ, 4 000 steps.
+    pub fn veil_fraction(&self) -> f64 {
+        uniform_field_veil(|t| self.spread(t))
+    }
+}
+
+/// ∫ f(θ) cos θ · 2π sin θ dθ from [`FOVEA_RADIUS_DEG`] to 90° (θ in radians in the measure, f
+/// taking degrees): the veil a uniform field of unit luminance casts on the fovea.
+pub fn uniform_field_veil(f: impl Fn(f64) -> f64) -> f64 {
+    let (a, b) = (FOVEA_RADIUS_DEG.to_radians().ln(), std::f64::consts::FRAC_PI_2.ln());
+    let n = 4000;
+    let h = (b - a) / f64::from(n);
+    let g = |u: f64| {
+        let t = u.exp();
+        f(t.to_degrees()) * t.cos() * std::f64::consts::TAU * t.sin() * t
+    };
+    let mut sum = g(a) + g(b);
+    for i in 1..n {
+        sum += g(a + h * f64::from(i)) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * h / 3.0
+}
+
+/// The age factor of the age-adjusted Stiles-Holladay law (CIE 146:2002),
+/// `Lv/E = 10·(1 + (A/70)⁴)/θ²`: what ages eq 9's 0.087 exactly, since 0.087 is that law's
+/// uniform-field integral.
+pub fn stiles_holladay_age_factor(age: f64) -> f64 {
+    1.0 + (age / 70.0).powi(4)
 }
 
 impl VeilWeight {
@@ -60,6 +127,15 @@ impl VeilWeight {
             Self::Exact => 4.0 * h * THETA2_FACTOR.iter().rev().fold(0.0, |s, &c| s * h + c),
             // 2 − 2 cos θ = 4h.
             Self::Paper => 4.0 * h,
+            Self::Cie(g) => {
+                // θ from the floored half chord, so coincident samples stay finite.
+                let theta = 2.0 * h.sqrt().min(1.0).asin();
+                return if cos_theta > 0.0 {
+                    cos_theta * g.spread(theta.to_degrees())
+                } else {
+                    0.0
+                };
+            }
         };
         if cos_theta > 0.0 {
             cos_theta / theta2
@@ -117,6 +193,15 @@ impl VeilWeight {
                 f32x8::splat(4.0) * h * p
             }
             Self::Paper => f32x8::splat(4.0) * h,
+            // Not on a fast path (the grouped sum sums this weight directly): lane by lane.
+            Self::Cie(_) => {
+                let w = h.to_array().map(|h| {
+                    #[expect(clippy::cast_possible_truncation, reason = "the f32 lanes")]
+                    let w = self.weight(1.0 - 2.0 * f64::from(h)) as f32;
+                    w
+                });
+                return f32x8::from(w);
+            }
         };
         c.simd_gt(f32x8::ZERO).select(c / theta2, f32x8::ZERO)
     }
@@ -158,6 +243,21 @@ impl VeilWeight {
                 let w2 = (f64x4::splat(-2.0) * qc + two * c * qc * qc * inv - c * qcc) * inv * inv;
                 (c * inv, w1, w2)
             }
+            // Not on a fast path (the grouped sum sums this weight directly): lane by lane,
+            // the derivatives by central differences.
+            Self::Cie(_) => {
+                let lanes = c.to_array().map(|c| {
+                    let e = 1e-4 * (1.0 - c).max(1e-6);
+                    let f = |x: f64| self.weight(x);
+                    let (lo, mid, hi) = (f(c - e), f(c), f(c + e));
+                    (mid, (hi - lo) / (2.0 * e), (hi - 2.0 * mid + lo) / (e * e))
+                });
+                (
+                    f64x4::from(lanes.map(|l| l.0)),
+                    f64x4::from(lanes.map(|l| l.1)),
+                    f64x4::from(lanes.map(|l| l.2)),
+                )
+            }
         };
         // At and beyond 90°, and for NaN: no weight.
         let inside = c.simd_gt(f64x4::ZERO);
@@ -189,6 +289,30 @@ impl VeilParams {
     /// eq 9, `pcond` divides the weighted sum by the sum of the weights.
     pub const PCOND: VeilParams =
         VeilParams { weight: VeilWeight::Paper, veil_fraction: 0.08, direct_fraction: 0.92 };
+
+    /// The paper's model for an observer of `age` years: the veil fraction aged by the
+    /// Stiles-Holladay factor ([`stiles_holladay_age_factor`]), the direct fraction what is
+    /// left (`None`: the paper's observer, 0.087).
+    pub fn aged(self, age: Option<f64>) -> VeilParams {
+        match age {
+            Some(a) => {
+                let veil_fraction = (self.veil_fraction * stiles_holladay_age_factor(a)).min(1.0);
+                VeilParams { veil_fraction, direct_fraction: 1.0 - veil_fraction, ..self }
+            }
+            None => self,
+        }
+    }
+
+    /// The CIE general equation's model for `observer`: its weights, its uniform-field veil
+    /// fraction, the direct fraction what is left.
+    pub fn cie(observer: CieGlare) -> VeilParams {
+        let veil_fraction = observer.veil_fraction().min(1.0);
+        VeilParams {
+            weight: VeilWeight::Cie(observer),
+            veil_fraction,
+            direct_fraction: 1.0 - veil_fraction,
+        }
+    }
 
     /// Checks that both fractions are finite numbers in [0, 1].
     ///
@@ -265,6 +389,35 @@ mod tests {
             }
             assert_eq!(weight.chord_lanes(f32x8::splat(0.5)).to_array()[0], 0.0, "90°");
         }
+    }
+
+    #[test]
+    fn the_observers_constants_match_the_cie_equations() {
+        // research/observer.md: at 1°, age 25, pigment 0.5, the general equation gives 15.18
+        // against 10.16 for the age-adjusted Stiles-Holladay law.
+        let g = CieGlare { age: 25.0, pigment: 0.5 };
+        assert!((g.spread(1.0) - 15.18).abs() < 0.005, "general at 1°: {}", g.spread(1.0));
+        assert!((10.0 * stiles_holladay_age_factor(25.0) - 10.16).abs() < 0.005, "SH at 1°");
+        // The ratio general / Stiles-Holladay at 25: 1.49 at 1°, 0.85 at 3°, 0.67 at 10°, 0.80 at
+        // 30°.
+        for (t, want) in [(1.0, 1.49), (3.0, 0.85), (10.0, 0.67), (30.0, 0.80)] {
+            let r = g.spread(t) / (10.0 * stiles_holladay_age_factor(25.0) / (t * t));
+            assert!((r - want).abs() < 0.01, "ratio at {t}°: {r}");
+        }
+        // The age factors at 70: 2.57 and 2.0.
+        assert!((CieGlare { age: 70.0, pigment: 0.5 }.age_factor() - 2.57).abs() < 0.01, "CIE 70");
+        assert!((stiles_holladay_age_factor(70.0) - 2.0).abs() < 1e-12, "SH 70");
+        // The uniform-field integrals: 0.087 for 10/θ² (the paper's constant), about 0.092 at 25
+        // and 0.167 at 70 for the general equation with p = 0.5.
+        let sh = uniform_field_veil(|t| 10.0 / (t * t));
+        assert!((sh - 0.087).abs() < 0.001, "Stiles-Holladay: {sh}");
+        let f25 = g.veil_fraction();
+        let f70 = CieGlare { age: 70.0, pigment: 0.5 }.veil_fraction();
+        assert!((f25 - 0.092).abs() < 0.003 && (f70 - 0.167).abs() < 0.005, "{f25} {f70}");
+        let aged = VeilParams::PAPER.aged(Some(70.0));
+        assert!((aged.veil_fraction - 0.174).abs() < 1e-9, "{aged:?}");
+        assert!((aged.veil_fraction + aged.direct_fraction - 1.0).abs() < 1e-12, "conserved");
+        assert_eq!(VeilParams::PAPER.aged(None), VeilParams::PAPER, "the paper's observer");
     }
 
     #[test]

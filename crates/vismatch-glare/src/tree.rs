@@ -637,9 +637,12 @@ pub fn veil_with(
     params: &VeilParams,
     sum: VeilSum,
 ) -> Result<Vec<[f32; 3]>, GlareError> {
-    let opening = match sum {
-        VeilSum::Direct => return crate::veil(directions, colors, params),
-        VeilSum::Tree { opening } => opening,
+    let opening = match (sum, params.weight) {
+        // The CIE weight has no grouped sum: summed directly.
+        (VeilSum::Direct, _) | (_, VeilWeight::Cie(_)) => {
+            return crate::veil(directions, colors, params)
+        }
+        (VeilSum::Tree { opening }, _) => opening,
     };
     if !(opening > 0.0 && opening < 1.0) {
         return Err(GlareError::InvalidOpening { value: opening });
@@ -660,6 +663,7 @@ pub fn veil_with(
             match weight {
                 VeilWeight::Exact => tree.leaf_veil(leaf, lists, VeilWeight::Exact, fraction),
                 VeilWeight::Paper => tree.leaf_veil(leaf, lists, VeilWeight::Paper, fraction),
+                w @ VeilWeight::Cie(_) => tree.leaf_veil(leaf, lists, w, fraction),
             }
         })
         .collect();

@@ -79,6 +79,58 @@ impl CeilingRule {
     }
 }
 
+/// The glare spread model of the veil (§5.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VeilModel {
+    /// The paper's eq 9 (Stiles-Holladay's 10/θ² law, weights cos θ/θ² or eq 10), its 0.087
+    /// aged by the age-adjusted Stiles-Holladay factor when an age is given.
+    #[default]
+    Paper,
+    /// The CIE general disability glare equation (CIE 146:2002) for the observer's age and
+    /// pigmentation, normalised as eq 9 (`vismatch_glare::CieGlare`).
+    Cie,
+}
+
+impl VeilModel {
+    /// The name used on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Cie => "cie",
+        }
+    }
+}
+
+/// The CIE model's age when none is given, years: a young observer (the age CIE 146's
+/// examples start from).
+pub const CIE_DEFAULT_AGE: f64 = 25.0;
+
+/// A named rectangle of the picture, pixels from the top-left corner.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NamedRect {
+    /// What it is ("exit sign").
+    pub name: String,
+    /// `[x, y, width, height]`.
+    pub rect: [usize; 4],
+}
+
+/// What the visibility analysis is asked for.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct VisibilityRequest {
+    /// The per-pixel maps (`crate::visibility::VisibilityMaps`).
+    pub maps: bool,
+    /// Targets to report on.
+    pub targets: Vec<NamedRect>,
+}
+
+impl VisibilityRequest {
+    /// True when anything is asked for.
+    pub fn any(&self) -> bool {
+        self.maps || !self.targets.is_empty()
+    }
+}
+
 /// Fixation points that share the histogram with the foveal samples (pcond `-i frac`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fixations {
@@ -157,6 +209,16 @@ pub struct Config {
     pub precomputed_histogram: Option<Vec<(f64, f64)>>,
     /// Output primaries for floating-point outputs (pcond `-p`); `None`: the picture's.
     pub output_primaries: Option<vismatch_io::Primaries>,
+    /// The observer's age, years; `None`: the paper's observer (its veil unaged, thresholds as
+    /// Table 1 gives them). See docs/visibility.md.
+    pub age: Option<f64>,
+    /// The glare spread model.
+    pub veil_model: VeilModel,
+    /// The eye's pigmentation for the CIE model: 0 black, 0.5 brown, 1.0 light, 1.2 very light
+    /// blue.
+    pub pigment: f64,
+    /// The visibility analysis asked for (maps, named targets); nothing by default.
+    pub visibility: VisibilityRequest,
 }
 
 /// The paper mode's veil opening ratio: the veil map within 0.3-0.8% of the direct sum on a
@@ -201,6 +263,10 @@ impl Default for Config {
             fixations: None,
             precomputed_histogram: None,
             output_primaries: None,
+            age: None,
+            veil_model: VeilModel::Paper,
+            pigment: 0.5,
+            visibility: VisibilityRequest::default(),
         }
     }
 }
@@ -289,6 +355,14 @@ impl Config {
         }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0) {
             return bad("tolerance", self.tolerance, "0 < tolerance < 1");
+        }
+        if let Some(a) = self.age {
+            if !(a.is_finite() && (1.0..=100.0).contains(&a)) {
+                return bad("age", a, "1 <= years <= 100");
+            }
+        }
+        if !(self.pigment.is_finite() && (0.0..=2.0).contains(&self.pigment)) {
+            return bad("pigmentation", self.pigment, "0 <= p <= 2");
         }
         if let Some(f) = &self.fixations {
             if !(f.share.is_finite() && f.share > 0.0 && f.share <= 1.0) {

@@ -47,6 +47,7 @@ mod counting;
 pub mod decision;
 pub mod display;
 mod error;
+pub mod falsecolor;
 pub mod lut;
 pub mod map_pass;
 pub mod mapping;
@@ -60,10 +61,11 @@ mod run;
 pub mod temporal;
 mod timing;
 mod veil;
+pub mod visibility;
 
 pub use config::{
-    CeilingRule, Compat, Config, ConfigError, Contrast, Effect, Fixations, DEFAULT_VEIL_OPENING,
-    PCOND_VEIL_OPENING,
+    CeilingRule, Compat, Config, ConfigError, Contrast, Effect, Fixations, VeilModel,
+    CIE_DEFAULT_AGE, DEFAULT_VEIL_OPENING, PCOND_VEIL_OPENING,
 };
 pub use error::PipelineError;
 pub use map_pass::{map_picture, Pending};

@@ -30,9 +30,30 @@ pub struct Report {
     pub timings_ms: Timings,
     /// The decisions in plain words, in the order they were made.
     pub decisions: Vec<String>,
+    /// The observer whose veil and thresholds the run used.
+    pub observer: ObserverReport,
+    /// The named targets' visibility (`--targets`), when asked for.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub targets: Vec<crate::visibility::TargetReport>,
     /// How `auto` decided, in words ([`crate::rules::Rules::auto_rule`]).
     #[serde(skip)]
     pub auto_rule: String,
+}
+
+/// The observer (docs/visibility.md).
+#[derive(Clone, Debug, Serialize)]
+pub struct ObserverReport {
+    /// Age, years; `None`: the paper's observer.
+    pub age: Option<f64>,
+    /// The glare spread model.
+    pub veil_model: crate::config::VeilModel,
+    /// The pigmentation the CIE model used (`None` for the paper's).
+    pub pigment: Option<f64>,
+    /// Share of the surround that becomes veil (eq 9's 0.087 for the paper's observer).
+    pub veil_fraction: f64,
+    /// How much the observer's thresholds exceed Table 1's (Adrian's age factor; 1 without an
+    /// age).
+    pub threshold_factor: f64,
 }
 
 /// The input picture.
@@ -177,6 +198,7 @@ impl Report {
         timings_ms: Timings,
         decisions: Vec<String>,
         auto_rule: String,
+        veil_fraction: f64,
     ) -> Self {
         Report {
             input: InputReport {
@@ -201,6 +223,15 @@ impl Report {
             mapping,
             timings_ms,
             decisions,
+            observer: ObserverReport {
+                age: config.age,
+                veil_model: config.veil_model,
+                pigment: (config.veil_model == crate::config::VeilModel::Cie)
+                    .then_some(config.pigment),
+                veil_fraction,
+                threshold_factor: threshold_factor(config),
+            },
+            targets: Vec::new(),
             auto_rule,
         }
     }
@@ -226,8 +257,27 @@ impl Report {
             self.timings_ms.analysis.map_or(String::new(), |t| format!("; analysis {t:.1} ms"));
         lines.push(format!("plan: {} ({rule}{analysis})", self.effects.summary()));
         lines.extend(self.decisions.iter().cloned());
+        for t in &self.targets {
+            let yes = |v: bool| if v { "visible" } else { "not visible" };
+            lines.push(format!(
+                "target {}: {:.3e} cd/m² on {:.3e}, {:.2} JND in the scene ({}), {:.2} on the \
+                 display ({})",
+                t.name,
+                t.luminance,
+                t.surround,
+                t.contrast_jnd,
+                yes(t.visible.scene),
+                t.display.contrast_jnd,
+                yes(t.visible.display)
+            ));
+        }
         lines
     }
+}
+
+/// The observer's threshold factor: Adrian's age factor, or 1 for the paper's observer.
+pub fn threshold_factor(config: &Config) -> f64 {
+    config.age.map_or(1.0, vismatch_tvi::adrian_age_factor)
 }
 
 pub use crate::timing::ms_since;

@@ -5,11 +5,14 @@
 //! for [`Compat`] and the accuracy knobs of [`Config`], and the stages read these values. No
 //! other module looks at the compatibility mode.
 
-use crate::config::{CeilingRule, Compat, Config, DEFAULT_VEIL_OPENING, PCOND_VEIL_OPENING};
+use crate::config::{
+    CeilingRule, Compat, Config, VeilModel, CIE_DEFAULT_AGE, DEFAULT_VEIL_OPENING,
+    PCOND_VEIL_OPENING,
+};
 use crate::fovea::{FoveaFilter, FoveaRule};
 use vismatch_acuity::LevelRule;
 use vismatch_color::{Mesopic, ScotopicModel};
-use vismatch_glare::{VeilEdges, VeilParams, VeilSum, VeilWeight};
+use vismatch_glare::{CieGlare, VeilEdges, VeilParams, VeilSum, VeilWeight};
 use vismatch_histogram::{FinalCumulative, FinalStep, HistogramSpec, StopRule};
 use vismatch_tvi::ThresholdModel;
 
@@ -102,6 +105,14 @@ impl Rules {
     pub fn new(config: &Config) -> Result<Self, crate::config::ConfigError> {
         config.validate()?;
         let veil_weight = if config.veil_exact { VeilWeight::Exact } else { VeilWeight::Paper };
+        // The observer: the mode's veil aged, or the CIE general equation (docs/visibility.md).
+        let observer = |base: VeilParams| match config.veil_model {
+            VeilModel::Paper => VeilParams { weight: veil_weight, ..base }.aged(config.age),
+            VeilModel::Cie => VeilParams::cie(CieGlare {
+                age: config.age.unwrap_or(CIE_DEFAULT_AGE),
+                pigment: config.pigment,
+            }),
+        };
         let veil_sum = |default: VeilSum| match config.veil_opening {
             Some(r) if r > 0.0 => VeilSum::Tree { opening: r },
             Some(_) => VeilSum::Direct,
@@ -131,7 +142,7 @@ impl Rules {
                 final_step: paper_rule.1,
                 fallback: paper_rule.2,
                 threshold: &vismatch_tvi::Ferwerda1996,
-                veil: VeilParams { weight: veil_weight, ..VeilParams::PAPER },
+                veil: observer(VeilParams::PAPER),
                 veil_sum: veil_sum(VeilSum::Tree { opening: DEFAULT_VEIL_OPENING }),
                 veil_edges: VeilEdges::Clamp,
                 acuity_levels: LevelRule::Paper,
@@ -157,7 +168,7 @@ impl Rules {
                 // Table 1 with pcond's own constants (`htcontrs`), so `pcond -s` is reproduced to the
                 // last digit.
                 threshold: &vismatch_tvi::PcondThreshold,
-                veil: VeilParams { weight: veil_weight, ..VeilParams::PCOND },
+                veil: observer(VeilParams::PCOND),
                 // The grouped sum, within RADIANCE's own tolerance of pcond (every pair, which
                 // reproduces pcond's numbers, with `--veil-opening 0`).
                 veil_sum: veil_sum(VeilSum::Tree { opening: PCOND_VEIL_OPENING }),

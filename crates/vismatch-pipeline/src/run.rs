@@ -17,7 +17,8 @@ use crate::rules::{Decider, Rules};
 use crate::temporal::{FovealLevels, FrameState};
 use crate::timing::ms_since;
 use crate::view::{View, ViewSource};
-use crate::{acuity, census, colour, counting, map_pass, mapping, veil, Effect};
+use crate::visibility::{self, VisibilityMaps};
+use crate::{acuity, census, colour, counting, map_pass, mapping, report, veil, Effect};
 use ndarray::Array3;
 use std::time::Instant;
 use vismatch_io::{HdrPicture, Primaries};
@@ -35,6 +36,8 @@ pub struct Rendered {
     pub mapping: Mapping,
     /// What happened.
     pub report: Report,
+    /// The per-pixel visibility maps, when the configuration asks for them.
+    pub visibility: Option<VisibilityMaps>,
 }
 
 /// Options of a run that are not about the picture's look.
@@ -114,14 +117,36 @@ pub fn run_adapted(
         let (plan, pixels) = (e.plan, e.ctx.pixels);
         let known = known.as_deref().map(|m| &m.curve);
         let m = mapping::stage(config, e.rules, plan, la, e.counted, veiled, pixels, known)?;
+        // The visibility analysis (docs/visibility.md), before the map pass takes the picture.
+        let analysis = e.lum.as_deref().map(|lum| visibility::Inputs {
+            lum,
+            width: plan.width,
+            height: plan.height,
+            la,
+            veil: e.veil_luminance.as_deref(),
+            ppd: &e.ctx.ppd,
+            fw: e.fovea.width,
+            fh: e.fovea.height,
+            direct: e.rules.veil.direct_fraction,
+            age_factor: report::threshold_factor(config),
+            mapping: &m.choice.mapping,
+        });
         // The map pass, with the blur and the colour loss fused in (DESIGN §1.10-1.12).
         let written = picture.written_ms;
         let (pixels, map_ms) =
             map_pass::stage(picture, e.plan, &m.choice.mapping, config.map_exact)?;
         let (primaries, view) = (e.plan.output.primaries, e.plan.view.clone());
         let mapping = m.choice.mapping.clone();
-        let report = assemble(e, config, m, written, map_ms);
-        Ok(Rendered { pixels, primaries, view, mapping, report })
+        let (visibility, targets) = match &analysis {
+            Some(a) => {
+                let maps = config.visibility.maps.then(|| a.maps());
+                (maps, a.targets(&config.visibility.targets))
+            }
+            None => (None, Vec::new()),
+        };
+        let mut report = assemble(e, config, m, written, map_ms);
+        report.targets = targets;
+        Ok(Rendered { pixels, primaries, view, mapping, report, visibility })
     })
 }
 
@@ -143,6 +168,10 @@ struct Effected<'a> {
     stats: LuminanceStats,
     fovea: &'a FovealImage,
     counted: &'a Counted,
+    /// Each pixel's luminance as read, cd/m², kept when the visibility analysis needs it.
+    lum: Option<Vec<f32>>,
+    /// The foveal veil's luminance, cd/m², when the veil applies.
+    veil_luminance: Option<Vec<f64>>,
     /// True when a sequence's state replaced the foveal samples' levels.
     relevelled: bool,
     /// The sequence's note on the levels, for the report.
@@ -176,7 +205,13 @@ fn through_effects<T>(
     // What the histogram counts, and pcond's up-front decisions.
     let counted = counting::stage(config, &rules, &plan, &census.lum, &fovea)?;
     let pixels = mapping::luminance_span(&census.lum, census.stats.min, census.stats.max);
-    drop(census.lum); // the map pass computes each pixel's own luminance
+    // The map pass computes each pixel's own luminance; the visibility analysis needs them.
+    let lum = if config.visibility.any() {
+        Some(census.lum)
+    } else {
+        drop(census.lum);
+        None
+    };
     let ppd = pixels_per_degree(&plan.view, plan.width, plan.height, size.0, size.1);
     let inputs = &counted.inputs;
     let mut ctx = EffectContext {
@@ -194,6 +229,12 @@ fn through_effects<T>(
     let veil =
         veil::stage(&ctx, &mut fovea, &census.pixels, census.cells.as_ref(), up.map(|p| &p.veil))?;
     drop(census.cells);
+    let veil_luminance = veil.veil.as_ref().map(|v| {
+        let k = plan.coef;
+        v.iter()
+            .map(|c| k[0] * f64::from(c[0]) + k[1] * f64::from(c[1]) + k[2] * f64::from(c[2]))
+            .collect()
+    });
     // A sequence's adaptation state, which follows the eye's time course (crate::temporal).
     let (mut relevelled, mut adaptation_note) = (false, None);
     if let Adaptation::Follow(follow) = adaptation {
@@ -236,6 +277,8 @@ fn through_effects<T>(
             stats: census.stats,
             fovea: &fovea,
             counted: &counted,
+            lum,
+            veil_luminance,
             relevelled,
             adaptation_note,
             effects: EffectsPlan { veil: veil.decision, acuity, color },
@@ -295,8 +338,19 @@ fn assemble(
     let table = m.histogram.as_ref().map_or_else(Vec::new, |hg| m.choice.mapping.table(hg));
     let rule = e.rules.auto_rule();
     let (plan, census) = (e.plan, &e.census);
+    let veil_fraction = e.rules.veil.veil_fraction;
     Report::assemble(
-        plan, config, census, e.stats, e.effects, contrast, table, timings, decisions, rule,
+        plan,
+        config,
+        census,
+        e.stats,
+        e.effects,
+        contrast,
+        table,
+        timings,
+        decisions,
+        rule,
+        veil_fraction,
     )
 }
 

@@ -101,6 +101,28 @@ pub fn threshold(la: f64) -> f64 {
     10f64.powf(log10_threshold(la.log10()))
 }
 
+/// How much an observer of `age` years raises the threshold luminance difference above a young
+/// one's: Adrian's age factor (Adrian 1989, the basis of CIE 19/2 and of road lighting's
+/// visibility level), `AF = (A − 19)²/2160 + 0.99` for 23-64 years and
+/// `(A − 56.6)²/116.3 + 1.43` for 64-75. Ages outside 23-75 take the nearer end's value (the
+/// data's range). Multiplies [`threshold`] for the observer's visibility; in the JND ceiling it
+/// cancels, since the same factor raises ΔLt(Ld) and ΔLt(Lw).
+///
+/// ```
+/// use vismatch_tvi::adrian_age_factor;
+/// assert!((adrian_age_factor(25.0) - 1.0067).abs() < 1e-4);
+/// assert!((adrian_age_factor(70.0) - 2.974).abs() < 1e-3);
+/// ```
+#[must_use]
+pub fn adrian_age_factor(age: f64) -> f64 {
+    let a = if age.is_nan() { 23.0 } else { age.clamp(23.0, 75.0) };
+    if a < 64.0 {
+        (a - 19.0).powi(2) / 2160.0 + 0.99
+    } else {
+        (a - 56.6).powi(2) / 116.3 + 1.43
+    }
+}
+
 /// ΔLt(Ld)/ΔLt(Lw): the JND ceiling's bound on the tone curve's slope dLd/dLw (eq 7 of the
 /// paper), so that a world contrast just at threshold is at most just at threshold on the
 /// display.
