@@ -77,7 +77,8 @@ pub struct TargetReport {
     pub rect: [usize; 4],
     /// The target's mean luminance in the scene, cd/m² (as the picture holds it).
     pub luminance: f64,
-    /// The surround's, cd/m²: the band around the rectangle half its larger side wide.
+    /// The surround's, cd/m²: the band around the rectangle half its smaller side wide (at
+    /// least 2 pixels).
     pub surround: f64,
     /// The veil at the target, cd/m² (0 when the veil is not applied).
     pub veil: f64,
@@ -301,7 +302,7 @@ impl Inputs<'_> {
                 let h = h.clamp(1, self.height - y);
                 let rect = [x, y, w, h];
                 let mean = integral.mean(x, y, x + w, y + h);
-                let band = (w.max(h) / 2).max(2);
+                let band = (w.min(h) / 2).max(2);
                 let surround = integral.ring(rect, band);
                 let (cx, cy) = (x as f64 + w as f64 / 2.0 - 0.5, y as f64 + h as f64 / 2.0 - 0.5);
                 let (scene, display, veil) = self.sides(&jnd, mean, surround, cx, cy);
