@@ -10,6 +10,7 @@ mod bad_files;
 mod cli;
 mod corpus;
 mod hard_cases;
+mod hdr;
 mod human;
 mod module_graph;
 mod operator;

@@ -58,6 +58,50 @@ pub(crate) enum CeilingRuleArg {
     Paper,
 }
 
+/// Display presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum DisplayArg {
+    /// The paper's display: 100 cd/m², 100:1, sRGB.
+    Sdr,
+    /// An HDR display through PQ: 1 000 cd/m², black 0.005 cd/m², BT.2020.
+    HdrPq,
+    /// An HDR display through HLG: 1 000 cd/m² nominal peak, black 0.005 cd/m², BT.2020.
+    HdrHlg,
+}
+
+/// Transfer functions of 8/16-bit outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum TransferArg {
+    /// sRGB (IEC 61966-2-1).
+    Srgb,
+    /// PQ (SMPTE ST 2084).
+    Pq,
+    /// HLG (ITU-R BT.2100).
+    Hlg,
+}
+
+/// Primaries of 8/16-bit outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum PrimariesArg {
+    /// BT.709 / sRGB.
+    Srgb,
+    /// Display P3 (D65).
+    P3,
+    /// BT.2020 / BT.2100.
+    Bt2020,
+}
+
+/// What a display preset implies: white, range, transfer, primaries.
+pub(crate) fn preset(d: DisplayArg) -> (f64, f64, TransferArg, PrimariesArg) {
+    match d {
+        DisplayArg::Sdr => (100.0, 100.0, TransferArg::Srgb, PrimariesArg::Srgb),
+        // A 1 000 cd/m² display with a 0.005 cd/m² black (BT.2100's reference PQ and HLG
+        // display peak; BT.2408 places diffuse white at 203 cd/m² on it).
+        DisplayArg::HdrPq => (1000.0, 2e5, TransferArg::Pq, PrimariesArg::Bt2020),
+        DisplayArg::HdrHlg => (1000.0, 2e5, TransferArg::Hlg, PrimariesArg::Bt2020),
+    }
+}
+
 /// The glare spread model.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub(crate) enum VeilModelArg {
@@ -241,12 +285,25 @@ pub(crate) struct OperatorArgs {
     /// value × 2^EV (pcond -e). Implies --linear.
     #[arg(long, value_name = "EV", allow_negative_numbers = true)]
     pub(crate) exposure: Option<f64>,
-    /// Display white, cd/m².
-    #[arg(long, value_name = "CD", default_value_t = 100.0)]
-    pub(crate) display_max: f64,
-    /// Display dynamic range, white to black.
-    #[arg(long, value_name = "R", default_value_t = 100.0)]
-    pub(crate) display_range: f64,
+    /// The display: sdr (100 cd/m², 100:1, sRGB), hdr-pq (1 000 cd/m², 0.005 black, BT.2020,
+    /// PQ) or hdr-hlg (the same, HLG); --display-max, --display-range, --transfer and
+    /// --primaries override its parts (docs/hdr-display.md).
+    #[arg(long, value_enum, default_value = "sdr", value_name = "DISPLAY")]
+    pub(crate) display: DisplayArg,
+    /// Display white, cd/m² (default: the --display preset's).
+    #[arg(long, value_name = "CD")]
+    pub(crate) display_max: Option<f64>,
+    /// Display dynamic range, white to black (default: the --display preset's).
+    #[arg(long, value_name = "R")]
+    pub(crate) display_range: Option<f64>,
+    /// The 8/16-bit outputs' transfer: srgb, pq (SMPTE ST 2084, absolute) or hlg (BT.2100)
+    /// (default: the --display preset's).
+    #[arg(long, value_enum, value_name = "TRANSFER")]
+    pub(crate) transfer: Option<TransferArg>,
+    /// The 8/16-bit outputs' primaries: srgb, p3 (D65) or bt2020 (default: the --display
+    /// preset's).
+    #[arg(long, value_enum, value_name = "PRIMARIES")]
+    pub(crate) primaries: Option<PrimariesArg>,
     /// Field of view in degrees: H or HxV (V follows from the picture's
     /// shape when omitted).
     #[arg(long, value_name = "H[xV]", value_parser = parse_fov)]
@@ -363,6 +420,8 @@ pub(crate) struct HiArgs {
     pub(crate) maps: MapPaths,
     /// The targets file.
     pub(crate) targets: Option<PathBuf>,
+    /// The display 8/16-bit outputs are encoded for.
+    pub(crate) output_display: OutputDisplay,
 }
 
 /// Where the visibility maps go (`--visibility`, `--visibility-loss`, `--falsecolor`).
@@ -397,7 +456,32 @@ pub(crate) fn format_of(path: &std::path::Path) -> Result<OutputFormat, String> 
     })
 }
 
+/// Where an 8/16-bit output's values go: the display's transfer, primaries, white and black.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct OutputDisplay {
+    pub(crate) transfer: vismatch_io::transfer::Transfer,
+    pub(crate) primaries: vismatch_io::Primaries,
+}
+
 impl OperatorArgs {
+    /// The output display: the preset's transfer and primaries, each overridden when given.
+    pub(crate) fn output_display(&self) -> OutputDisplay {
+        use vismatch_io::transfer::Transfer;
+        let (_, _, t, p) = preset(self.display);
+        OutputDisplay {
+            transfer: match self.transfer.unwrap_or(t) {
+                TransferArg::Srgb => Transfer::Srgb,
+                TransferArg::Pq => Transfer::Pq,
+                TransferArg::Hlg => Transfer::Hlg,
+            },
+            primaries: match self.primaries.unwrap_or(p) {
+                PrimariesArg::Srgb => vismatch_io::Primaries::SRGB,
+                PrimariesArg::P3 => vismatch_io::Primaries::P3_D65,
+                PrimariesArg::Bt2020 => vismatch_io::Primaries::BT2020,
+            },
+        }
+    }
+
     /// The pipeline's configuration; errors are argument errors (exit 1).
     pub(crate) fn config(&self) -> Result<Config, String> {
         let config = Config {
@@ -412,8 +496,8 @@ impl OperatorArgs {
             },
             linear: self.linear || self.exposure.is_some(),
             exposure_ev: self.exposure,
-            display_max: self.display_max,
-            display_range: self.display_range,
+            display_max: self.display_max.unwrap_or(preset(self.display).0),
+            display_range: self.display_range.unwrap_or(preset(self.display).1),
             fov: self.fov,
             projection: self.projection,
             view: self.view.clone(),
@@ -504,7 +588,21 @@ impl LowArgs {
             );
         }
         let config = self.op.config()?;
-        let depth = self.depth.map(|d| if d == "16" { 16 } else { 8 });
+        let out = self.op.output_display();
+        let hdr_signal = out.transfer != vismatch_io::transfer::Transfer::Srgb;
+        if hdr_signal && matches!(format, OutputFormat::Jpeg | OutputFormat::Tiff) {
+            return Err(format!(
+                "--transfer {}: .jpg and .tif have no standard way to mark PQ or HLG (use .png, \
+                 16-bit, or .exr)",
+                out.transfer.name()
+            ));
+        }
+        // PQ and HLG want 16 bits: 8 would band (PQ's 10-bit minimum already shows it).
+        let depth = match (self.depth.as_deref(), hdr_signal) {
+            (Some("16"), _) | (None, true) => Some(16),
+            (Some(_), _) => Some(8),
+            (None, false) => None,
+        };
         Ok(HiArgs {
             inputs: self.inputs,
             dest,
@@ -532,6 +630,7 @@ impl LowArgs {
             ext: self.ext.trim_start_matches('.').to_string(),
             maps,
             targets: self.targets,
+            output_display: self.op.output_display(),
         })
     }
 }

@@ -276,7 +276,12 @@ pub(crate) fn render(
     let pic = read_input(frame.input)?;
     let read_ms = ms_since(t);
     let header = header_lines(&pic.info, false, command_line.replace(['\n', '\r'], " "));
-    let target = if hi.format.is_hdr() { Target::Native } else { Target::Srgb };
+    let out = hi.output_display;
+    let target = match (hi.format.is_hdr(), out.primaries == vismatch_io::Primaries::SRGB) {
+        (true, _) => Target::Native,
+        (false, true) => Target::Srgb,
+        (false, false) => Target::Display(out.primaries),
+    };
     let opts = RunOptions { strict: hi.strict };
     let mut rendered = run_adapted(pic, config, target, opts, adaptation).map_err(|e| match e {
         PipelineError::Config(_) => Failure::Usage(chain(&e)),
@@ -288,6 +293,7 @@ pub(crate) fn render(
         header_lines: header,
         primaries: (hi.format == OutputFormat::Radiance || hi.format == OutputFormat::Exr)
             .then_some(rendered.primaries),
+        hdr: hdr_signal(hi, config),
         ..WriteOptions::default()
     };
     let t = Instant::now();
@@ -315,6 +321,25 @@ pub(crate) fn render(
         write_atomic(j, &(text + "\n"))?;
     }
     Ok(())
+}
+
+/// The HDR signal of `hi`'s 8/16-bit output (PQ, HLG, or sRGB in wide primaries), with the
+/// display `config` maps to; for OpenEXR the display's white (its `whiteLuminance`).
+fn hdr_signal(
+    hi: &HiArgs,
+    config: &vismatch_pipeline::Config,
+) -> Option<vismatch_io::transfer::HdrSignal> {
+    let out = hi.output_display;
+    let wide = out.transfer != vismatch_io::transfer::Transfer::Srgb
+        || out.primaries != vismatch_io::Primaries::SRGB;
+    wide.then(|| vismatch_io::transfer::HdrSignal {
+        transfer: out.transfer,
+        peak: config.display_max,
+        black: config.display_max / config.display_range,
+        primaries: out.primaries,
+        luminance: vismatch_pipeline::display::luminance_weights(out.primaries)
+            .unwrap_or([0.2627, 0.6780, 0.0593]),
+    })
 }
 
 /// Writes the visibility maps `hi` names: false colour with a legend for 8/16-bit formats, the

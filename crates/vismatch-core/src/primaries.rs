@@ -36,4 +36,22 @@ impl Primaries {
         blue: [0.150, 0.060],
         white: [0.3127, 0.3290],
     };
+
+    /// ITU-R BT.2020 / BT.2100 primaries with the D65 white: what HDR (PQ, HLG) outputs are
+    /// encoded in.
+    pub const BT2020: Self = Self {
+        red: [0.708, 0.292],
+        green: [0.170, 0.797],
+        blue: [0.131, 0.046],
+        white: [0.3127, 0.3290],
+    };
+
+    /// Display P3: the DCI-P3 primaries with the D65 white (SMPTE EG 432-1), wide-gamut
+    /// laptop and phone screens.
+    pub const P3_D65: Self = Self {
+        red: [0.680, 0.320],
+        green: [0.265, 0.690],
+        blue: [0.150, 0.060],
+        white: [0.3127, 0.3290],
+    };
 }

@@ -30,6 +30,11 @@ fn encode(x: f64) -> f64 {
     }
 }
 
+/// The sRGB transfer function's inverse, from the encoded value to linear light (on [0, 1]).
+pub(crate) fn srgb_decode(v: f64) -> f64 {
+    decode(v.clamp(0.0, 1.0))
+}
+
 /// Inverse of [`encode`] on [0, 1].
 fn decode(v: f64) -> f64 {
     if v <= 0.040_45 {
@@ -163,15 +168,39 @@ pub(crate) fn dims(
     }
 }
 
+/// The code of an already encoded signal `s` (0 to 1) at `max`: `round(s · max)`.
+#[inline]
+#[expect(clippy::cast_possible_truncation, reason = "the value is clamped to [0, max]")]
+pub(crate) fn signal_code(s: f32, max: u16) -> u16 {
+    let s = if s.is_nan() { 0.0 } else { f64::from(s).clamp(0.0, 1.0) };
+    (s * f64::from(max) + 0.5).floor() as u16
+}
+
 /// Appends the 8-bit codes, or the big-endian 16-bit codes, of `flat` to `out` (one thread:
-/// the PNG bands call it in parallel).
-pub(crate) fn encode_codes(flat: &[f32], depth: u8, out: &mut Vec<u8>) -> Result<(), IoError> {
+/// the PNG bands call it in parallel): of linear light through sRGB, or of an already encoded
+/// `signal` (PQ, HLG) as it is.
+pub(crate) fn encode_codes(
+    flat: &[f32],
+    depth: u8,
+    signal: bool,
+    out: &mut Vec<u8>,
+) -> Result<(), IoError> {
     let start = out.len();
     let bytes = if depth == 16 { flat.len() * 2 } else { flat.len() };
     out.try_reserve_exact(bytes).map_err(|_| unsupported("PNG band too large to hold"))?;
     out.resize(start + bytes, 0);
     let dest = &mut out[start..];
-    if depth == 16 {
+    if signal {
+        if depth == 16 {
+            for (o, &v) in dest.chunks_exact_mut(2).zip(flat) {
+                o.copy_from_slice(&signal_code(v, u16::MAX).to_be_bytes());
+            }
+        } else {
+            for (o, &v) in dest.iter_mut().zip(flat) {
+                *o = u8::try_from(signal_code(v, 255)).unwrap_or(u8::MAX);
+            }
+        }
+    } else if depth == 16 {
         for (o, &v) in dest.chunks_exact_mut(2).zip(flat) {
             o.copy_from_slice(&code_16(v).to_be_bytes());
         }

@@ -50,6 +50,7 @@ mod png_data;
 mod primaries;
 mod radiance;
 mod rgbe;
+pub mod transfer;
 mod write;
 
 use std::fs::File;

@@ -145,6 +145,7 @@ pub(crate) fn write_exr<W: Write + Seek>(
     w: W,
     pixels: ArrayView3<f32>,
     primaries: Option<Primaries>,
+    white_luminance: Option<f64>,
 ) -> Result<(), IoError> {
     let (height, width) = check_shape(&pixels)?;
     let clean = |v: f32| if v.is_finite() { v } else { 0.0 };
@@ -152,12 +153,12 @@ pub(crate) fn write_exr<W: Write + Seek>(
         let px = |c| clean(pixels[[p.y(), p.x(), c]]);
         (px(0), px(1), px(2))
     });
-    let layer = x::Layer::new(
-        (width, height),
-        x::LayerAttributes::default(),
-        x::Encoding::SMALL_LOSSLESS,
-        channels,
-    );
+    let attributes = x::LayerAttributes {
+        // cd/m² of a value of 1: the display's white, so the absolute luminance survives.
+        white_luminance: white_luminance.map(vismatch_core::cast::to_f32),
+        ..x::LayerAttributes::default()
+    };
+    let layer = x::Layer::new((width, height), attributes, x::Encoding::SMALL_LOSSLESS, channels);
     let mut image = x::Image::from_layer(layer);
     if let Some(p) = primaries {
         #[expect(clippy::cast_possible_truncation, reason = "the attribute stores f32")]

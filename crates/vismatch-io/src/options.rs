@@ -87,6 +87,11 @@ pub struct WriteOptions {
     pub encoding: ColorEncoding,
     /// RADIANCE: a `PRIMARIES=` line; OpenEXR: the `chromaticities` attribute.
     pub primaries: Option<Primaries>,
+    /// PNG: store the pixels (display-relative linear light in these primaries) as this HDR
+    /// signal, PQ or HLG, with its cICP (and for PQ mDCV and cLLI) chunks; OpenEXR: its peak
+    /// as the `whiteLuminance` attribute (cd/m² of a value of 1). JPEG and TIFF refuse PQ and
+    /// HLG (neither has a standard way to say so). `None`, or an sRGB transfer: SDR sRGB.
+    pub hdr: Option<crate::transfer::HdrSignal>,
 }
 
 impl Default for WriteOptions {
@@ -98,6 +103,7 @@ impl Default for WriteOptions {
             header_lines: Vec::new(),
             encoding: ColorEncoding::Rgb,
             primaries: None,
+            hdr: None,
         }
     }
 }

@@ -33,6 +33,74 @@ pub(crate) fn write_png<W: Write>(
     write_png_in_bands(w, flat, width, height, depth, compression, BAND_BYTES)
 }
 
+/// Writes an HDR PNG: `flat` (display-relative linear light in `hdr.primaries`) through the
+/// PQ or HLG signal, with the cICP chunk that names the primaries and the transfer (PNG's
+/// third edition) and, for PQ, the mDCV (the display: its primaries, peak and black) and cLLI
+/// (the picture's brightest pixel and its mean, as max(R, G, B) in cd/m²) chunks.
+pub(crate) fn write_hdr_png<W: Write>(
+    w: W,
+    flat: &[f32],
+    (width, height): (usize, usize),
+    depth: u8,
+    compression: PngCompression,
+    hdr: &crate::transfer::HdrSignal,
+) -> Result<(), IoError> {
+    use crate::transfer::{primaries_code_point, Transfer};
+    let (pw, ph) = ldr::dims(width, height, u32::MAX >> 1, "PNG")?;
+    if flat.len() != width * height * 3 {
+        return Err(invalid_argument("pixel buffer size"));
+    }
+    let primaries = primaries_code_point(hdr.primaries).ok_or_else(|| {
+        unsupported("HDR PNG in primaries without an H.273 code point (use srgb, p3 or bt2020)")
+    })?;
+    let mut signal = crate::limits::zeroed::<f32>(flat.len())?;
+    signal.par_chunks_mut(3 << 12).zip(flat.par_chunks(3 << 12)).for_each(|(o, i)| {
+        for (o, px) in o.chunks_exact_mut(3).zip(i.chunks_exact(3)) {
+            let s = hdr.encode([px[0], px[1], px[2]]);
+            for k in 0..3 {
+                o[k] = vismatch_core::cast::to_f32(s[k]);
+            }
+        }
+    });
+    let mut enc = png::Encoder::new(w, pw, ph);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(if depth == 16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
+    let zlib = zlib_stream(&signal, width, depth, true, compression, BAND_BYTES)?;
+    let mut writer = enc.write_header().map_err(from_png)?;
+    let cicp = [primaries, hdr.transfer.code_point(), 0, 1];
+    writer.write_chunk(png::chunk::cICP, &cicp).map_err(from_png)?;
+    if hdr.transfer == Transfer::Pq {
+        let units = |v: f64, per: f64| -> u32 {
+            u32::try_from(vismatch_core::cast::floor_index((v * per).round())).unwrap_or(u32::MAX)
+        };
+        let xy = |c: [f64; 2]| {
+            let u = |v: f64| {
+                u16::try_from(vismatch_core::cast::floor_index(v / 0.000_02 + 0.5))
+                    .unwrap_or(u16::MAX)
+            };
+            [u(c[0]).to_be_bytes(), u(c[1]).to_be_bytes()].concat()
+        };
+        let p = hdr.primaries;
+        let mut mdcv = [xy(p.red), xy(p.green), xy(p.blue), xy(p.white)].concat();
+        mdcv.extend_from_slice(&units(hdr.peak, 10_000.0).to_be_bytes());
+        mdcv.extend_from_slice(&units(hdr.black, 10_000.0).to_be_bytes());
+        writer.write_chunk(png::chunk::mDCV, &mdcv).map_err(from_png)?;
+        let (max, sum) = flat.chunks_exact(3).fold((0.0f64, 0.0f64), |(m, s), px| {
+            let v = px.iter().map(|&c| if c.is_finite() { f64::from(c).max(0.0) } else { 0.0 });
+            let top = v.fold(0.0, f64::max).min(1.0) * hdr.peak;
+            (m.max(top), s + top)
+        });
+        let mean = sum / (width * height).max(1) as f64;
+        let clli =
+            [units(max, 10_000.0).to_be_bytes(), units(mean, 10_000.0).to_be_bytes()].concat();
+        writer.write_chunk(png::chunk::cLLI, &clli).map_err(from_png)?;
+    }
+    for chunk in zlib.chunks(i32::MAX as usize) {
+        writer.write_chunk(png::chunk::IDAT, chunk).map_err(from_png)?;
+    }
+    writer.finish().map_err(from_png)
+}
+
 /// [`write_png`] with bands of about `band_bytes` raw bytes (the tests make them small).
 pub(crate) fn write_png_in_bands<W: Write>(
     w: W,
@@ -58,7 +126,7 @@ pub(crate) fn write_png_in_bands<W: Write>(
         (0.15, 0.06),
     ));
     enc.set_depth(if depth == 16 { png::BitDepth::Sixteen } else { png::BitDepth::Eight });
-    let zlib = zlib_stream(flat, width, depth, compression, band_bytes)?;
+    let zlib = zlib_stream(flat, width, depth, false, compression, band_bytes)?;
     let mut writer = enc.write_header().map_err(from_png)?;
     // The png crate's own IDAT size limit (a chunk's length must fit an i32).
     for chunk in zlib.chunks(i32::MAX as usize) {
@@ -78,12 +146,14 @@ fn from_png(e: png::EncodingError) -> IoError {
 /// overhead (a block header, a sync flush) is noise, small enough to share out among threads.
 pub(crate) const BAND_BYTES: usize = 1 << 20;
 
-/// The zlib stream of the PNG image data of `flat` (row-major linear RGB, `width` pixels a
-/// row) at `depth` 8 or 16 bits, in bands of about `band_bytes` raw bytes.
+/// The zlib stream of the PNG image data of `flat` (row-major RGB, `width` pixels a row: linear
+/// light, or when `signal` an already encoded signal) at `depth` 8 or 16 bits, in bands of
+/// about `band_bytes` raw bytes.
 pub(crate) fn zlib_stream(
     flat: &[f32],
     width: usize,
     depth: u8,
+    signal: bool,
     compression: PngCompression,
     band_bytes: usize,
 ) -> Result<Vec<u8>, IoError> {
@@ -103,7 +173,7 @@ pub(crate) fn zlib_stream(
             // The row above the band (the filters read it), then the band's rows.
             let first = y0.saturating_sub(1);
             let mut raw = Vec::new();
-            ldr::encode_codes(&flat[first * row_px..y1 * row_px], depth, &mut raw)?;
+            ldr::encode_codes(&flat[first * row_px..y1 * row_px], depth, signal, &mut raw)?;
             let (above, rows) = if y0 == 0 { (&[][..], &raw[..]) } else { raw.split_at(row_len) };
             let filtered = filter_rows(above, rows, row_len, bpp)?;
             compress_band(&filtered, compression, b + 1 == bands)
@@ -369,7 +439,7 @@ mod tests {
             let flat = picture(h, w, noise);
             for depth in [8u8, 16] {
                 let mut want = Vec::new();
-                ldr::encode_codes(&flat, depth, &mut want).expect("codes");
+                ldr::encode_codes(&flat, depth, false, &mut want).expect("codes");
                 let row = w * 3 * usize::from(depth / 8);
                 for band_bytes in [1, 2 * row + 1, BAND_BYTES] {
                     for compression in
@@ -393,7 +463,7 @@ mod tests {
         // The joined fdeflate bands are the fast path: make sure the shape check accepts them.
         let flat = picture(64, 100, false);
         let mut raw = Vec::new();
-        ldr::encode_codes(&flat, 8, &mut raw).expect("codes");
+        ldr::encode_codes(&flat, 8, false, &mut raw).expect("codes");
         let filtered = filter_rows(&[], &raw, 300, 3).expect("filters");
         for last in [false, true] {
             let band = fdeflate_band(&filtered, last).expect("compresses");

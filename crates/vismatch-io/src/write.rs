@@ -47,14 +47,34 @@ pub fn write_picture(
     let depth = opts.validate(format)?;
     let standard = pixels.as_standard_layout();
     let flat = standard.as_slice().ok_or_else(|| invalid_argument("pixel array not contiguous"))?;
+    // sRGB in sRGB primaries is the SDR writer's (sRGB, gAMA and cHRM chunks); anything else
+    // is named by cICP.
+    let sdr = |h: &crate::transfer::HdrSignal| {
+        h.transfer == crate::transfer::Transfer::Srgb
+            && crate::transfer::primaries_code_point(h.primaries) == Some(1)
+    };
+    let hdr = opts.hdr.filter(|h| !sdr(h));
+    if let (Some(h), OutputFormat::Jpeg | OutputFormat::Tiff) = (hdr, format) {
+        return Err(crate::error::unsupported(format!(
+            "{} in non-sRGB primaries or {} output in {format:?}, which has no standard way to \
+             say so (use .png or .exr)",
+            h.transfer.name(),
+            h.transfer.name()
+        )));
+    }
     write_atomically(path, |w| match format {
-        OutputFormat::Png => {
-            png_data::write_png(w, flat, width, height, depth, opts.png_compression)
-        }
+        OutputFormat::Png => match &hdr {
+            Some(h) => {
+                png_data::write_hdr_png(w, flat, (width, height), depth, opts.png_compression, h)
+            }
+            None => png_data::write_png(w, flat, width, height, depth, opts.png_compression),
+        },
         OutputFormat::Jpeg => ldr::write_jpeg(w, flat, width, height, opts.jpeg_quality),
         OutputFormat::Tiff => ldr::write_tiff(w, flat, width, height, depth),
         OutputFormat::Radiance => radiance::write_radiance(w, standard.view(), opts),
-        OutputFormat::Exr => openexr::write_exr(w, standard.view(), opts.primaries),
+        OutputFormat::Exr => {
+            openexr::write_exr(w, standard.view(), opts.primaries, hdr.map(|h| h.peak))
+        }
         OutputFormat::Pfm => pfm::write_pfm(w, standard.view()),
     })
 }

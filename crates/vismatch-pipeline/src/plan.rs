@@ -16,7 +16,7 @@ use vismatch_io::{ColorEncoding, PictureInfo, Primaries, ScanOrder};
 pub const WHITE_EFFICACY: f64 = 179.0;
 
 /// Where the mapped picture goes, which decides its colour space.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Target {
     /// 8/16-bit sRGB files: linear sRGB primaries, gamut-clipped to [0, 1]
     /// (the writer applies the transfer function).
@@ -24,6 +24,10 @@ pub enum Target {
     /// Floating-point files (.hdr, .exr, .pfm): display-relative values in the
     /// picture's own RGB primaries, or RADIANCE's for XYZ pictures, like pcond.
     Native,
+    /// A display of these primaries (HDR, wide gamut: BT.2020, P3): linear display-relative
+    /// values, gamut-clipped toward grey to [0, 1] like [`Target::Srgb`] (the writer applies
+    /// the transfer, PQ, HLG or sRGB).
+    Display(Primaries),
 }
 
 /// How the map pass ([`crate::map_pass::map_picture`]) brings output colours into the
@@ -206,6 +210,7 @@ pub fn output_space(
 ) -> Result<OutputSpace, ColorError> {
     let dest = match (target, encoding) {
         (Target::Srgb, _) => Primaries::SRGB,
+        (Target::Display(p), _) => p,
         (Target::Native, ColorEncoding::Xyz) => Primaries::RADIANCE,
         (Target::Native, _) => src,
     };
@@ -216,7 +221,7 @@ pub fn output_space(
     };
     let y = display::luminance_weights(dest).ok_or(ColorError::Degenerate(dest))?;
     let clip = match target {
-        Target::Srgb => GamutClip::TowardGrey(y.map(to_f32)),
+        Target::Srgb | Target::Display(_) => GamutClip::TowardGrey(y.map(to_f32)),
         Target::Native => GamutClip::None,
     };
     Ok(OutputSpace { matrix, primaries: dest, clip })
