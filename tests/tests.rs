@@ -16,6 +16,7 @@ mod module_graph;
 mod operator;
 mod pcond_cli;
 mod properties;
+mod report;
 mod sequence_scenes;
 mod sequences;
 mod visibility;

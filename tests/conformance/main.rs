@@ -22,6 +22,7 @@ mod oracle;
 mod radiance_px;
 mod ran2tiff;
 mod report;
+mod reports;
 mod tolerance;
 
 use rayon::prelude::*;

@@ -193,6 +193,14 @@ pub(crate) struct LowArgs {
     /// (falsecolor -log), or the numbers (.pfm .exr .hdr).
     #[arg(long, value_name = "PATH")]
     pub(crate) falsecolor: Option<PathBuf>,
+    /// Write a self-contained HTML report of the run: input and output, the histogram and its
+    /// ceiling, the tone curve, each effect's decision and map, timings, and the JSON report.
+    #[arg(long, value_name = "PATH.html")]
+    pub(crate) report: Option<PathBuf>,
+    /// Write the effects' maps on the foveal grid (adaptation, veil, acuity, colour) into DIR,
+    /// each as PFM (the numbers) and PNG (false colour with a legend).
+    #[arg(long, value_name = "DIR")]
+    pub(crate) effect_maps: Option<PathBuf>,
     /// Report on named targets: a JSON list of {"name": ..., "rect": [x, y, width, height]}
     /// in pixels from the top-left corner (their luminance, surround, contrast in JNDs and
     /// whether they are visible, in --explain and the report's "targets").
@@ -422,6 +430,10 @@ pub(crate) struct HiArgs {
     pub(crate) targets: Option<PathBuf>,
     /// The display 8/16-bit outputs are encoded for.
     pub(crate) output_display: OutputDisplay,
+    /// The HTML report's path.
+    pub(crate) report: Option<PathBuf>,
+    /// The effect maps' folder.
+    pub(crate) effect_maps: Option<PathBuf>,
 }
 
 /// Where the visibility maps go (`--visibility`, `--visibility-loss`, `--falsecolor`).
@@ -567,6 +579,14 @@ impl LowArgs {
         for p in maps.each() {
             format_of(p)?;
         }
+        if matches!(dest, Dest::Dir(_)) && (self.report.is_some() || self.effect_maps.is_some()) {
+            return Err("--report and --effect-maps are for one picture (-o OUTPUT)".to_string());
+        }
+        if let Some(r) = &self.report {
+            if r.extension().is_none_or(|e| !e.eq_ignore_ascii_case("html")) {
+                return Err(format!("--report {}: the report is an .html file", r.display()));
+            }
+        }
         if matches!(dest, Dest::Dir(_)) && maps.each().next().is_some() {
             return Err("--visibility, --visibility-loss and --falsecolor name one file: map one \
                         picture with -o"
@@ -631,6 +651,8 @@ impl LowArgs {
             maps,
             targets: self.targets,
             output_display: self.op.output_display(),
+            report: self.report,
+            effect_maps: self.effect_maps,
         })
     }
 }

@@ -275,6 +275,9 @@ pub(crate) fn render(
     let input = frame.input.display().to_string();
     let pic = read_input(frame.input)?;
     let read_ms = ms_since(t);
+    // The report's input preview, before the run maps the pixels in place.
+    let preview = hi.report.as_ref().map(|_| vismatch_report::shrink(pic.pixels.view()));
+    let spinner = Spinner::start(&input, hi.batch.quiet || matches!(hi.dest, Dest::Dir(_)));
     let header = header_lines(&pic.info, false, command_line.replace(['\n', '\r'], " "));
     let out = hi.output_display;
     let target = match (hi.format.is_hdr(), out.primaries == vismatch_io::Primaries::SRGB) {
@@ -283,10 +286,12 @@ pub(crate) fn render(
         (false, false) => Target::Display(out.primaries),
     };
     let opts = RunOptions { strict: hi.strict };
-    let mut rendered = run_adapted(pic, config, target, opts, adaptation).map_err(|e| match e {
+    let rendered = run_adapted(pic, config, target, opts, adaptation).map_err(|e| match e {
         PipelineError::Config(_) => Failure::Usage(chain(&e)),
         _ => Failure::Input(format!("{input}: {}", chain(&e))),
-    })?;
+    });
+    spinner.stop();
+    let mut rendered = rendered?;
     let opts = WriteOptions {
         depth: hi.depth,
         png_compression: hi.png_compression,
@@ -307,6 +312,13 @@ pub(crate) fn render(
         write_mapping(m, &report.mapping)?;
     }
     report.timings_ms.total = Some(ms_since(start));
+    if let Some(dir) = &hi.effect_maps {
+        write_effect_maps(dir, &rendered.insight.maps)?;
+    }
+    if let (Some(path), Some(preview)) = (&hi.report, &preview) {
+        write_report(path, frame, &rendered, preview)?;
+    }
+    let report = &rendered.report;
     if hi.explain {
         for line in report.explain() {
             eprintln!("vismatch: {line}");
@@ -316,7 +328,7 @@ pub(crate) fn render(
         write_maps(hi, maps)?;
     }
     if let Some(j) = frame.json {
-        let text = serde_json::to_string_pretty(&*report)
+        let text = serde_json::to_string_pretty(report)
             .map_err(|e| Failure::Output(format!("{}: {e}", j.display())))?;
         write_atomic(j, &(text + "\n"))?;
     }
@@ -377,4 +389,112 @@ fn write_maps(hi: &HiArgs, maps: &VisibilityMaps) -> Result<(), Failure> {
 /// plain to anyone).
 fn jnd_scale() -> LogScale {
     LogScale { top: 2.0, decades: 3.0, steps: 6, unit: "JND".to_string() }
+}
+
+/// A spinner on stderr for a run that takes more than a second (hidden when stderr is not a
+/// terminal, and for `--quiet` or a run of many pictures, which has its own bar).
+struct Spinner {
+    done: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Spinner {
+    fn start(what: &str, quiet: bool) -> Self {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let done = std::sync::Arc::new(AtomicBool::new(false));
+        let thread = (!quiet).then(|| {
+            let (done, what) = (std::sync::Arc::clone(&done), what.to_string());
+            std::thread::spawn(move || {
+                let started = Instant::now();
+                while started.elapsed() < std::time::Duration::from_secs(1) {
+                    if done.load(Ordering::SeqCst) {
+                        return;
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                }
+                let target = indicatif::ProgressDrawTarget::stderr();
+                let bar = indicatif::ProgressBar::with_draw_target(None, target);
+                if let Ok(style) =
+                    indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+                {
+                    bar.set_style(style);
+                }
+                bar.set_message(format!("mapping {what}"));
+                while !done.load(Ordering::SeqCst) {
+                    bar.tick();
+                    std::thread::sleep(std::time::Duration::from_millis(100));
+                }
+                bar.finish_and_clear();
+            })
+        });
+        Spinner { done, thread }
+    }
+
+    fn stop(self) {
+        self.done.store(true, std::sync::atomic::Ordering::SeqCst);
+        if let Some(t) = self.thread {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Writes the effects' maps into `dir`: `<name>.pfm` (the numbers on the foveal grid, the same
+/// value in each channel) and `<name>.png` (false colour with a legend).
+fn write_effect_maps(
+    dir: &Path,
+    m: &vismatch_pipeline::insight::EffectMaps,
+) -> Result<(), Failure> {
+    if !dir.is_dir() {
+        return Err(Failure::Output(format!("{}: not a directory", dir.display())));
+    }
+    for (stem, _, values, scale) in vismatch_report::maps(m) {
+        let (w, h) = (m.width, m.height);
+        let numbers = ndarray::Array3::from_shape_fn((h, w, 3), |(y, x, _)| {
+            vismatch_report::to_f32(values[y * w + x])
+        });
+        let pfm = dir.join(format!("{stem}.pfm"));
+        write_picture(&pfm, numbers.view(), OutputFormat::Pfm, &WriteOptions::default())
+            .map_err(|e| Failure::Output(format!("{}: {}", pfm.display(), chain(&e))))?;
+        let png = dir.join(format!("{stem}.png"));
+        let pic = falsecolor::to_linear(&vismatch_report::map_picture(&values, (w, h), &scale));
+        write_picture(&png, pic.view(), OutputFormat::Png, &WriteOptions::default())
+            .map_err(|e| Failure::Output(format!("{}: {}", png.display(), chain(&e))))?;
+    }
+    Ok(())
+}
+
+/// Writes the HTML report of a run (`vismatch_report`), atomically.
+fn write_report(
+    path: &Path,
+    frame: &Frame<'_>,
+    rendered: &vismatch_pipeline::Rendered,
+    preview: &ndarray::Array3<f32>,
+) -> Result<(), Failure> {
+    let r = &rendered.report;
+    let fail =
+        |e: &dyn std::error::Error| Failure::Output(format!("{}: {}", path.display(), chain(e)));
+    let json = serde_json::to_string_pretty(r).map_err(|e| fail(&e))?;
+    // A plain exposure: the log-average at 18% of the display's white.
+    let avg = rendered
+        .insight
+        .histogram
+        .as_ref()
+        .and_then(|h| h.log_average)
+        .unwrap_or(r.luminance.stats.median)
+        .max(1e-9);
+    let scale = r.input.luminance_per_unit * 0.18 / avg;
+    let input = vismatch_report::plain_exposure(preview.view(), scale);
+    let output = vismatch_report::shrink(rendered.pixels.view());
+    let title = frame.input.display().to_string();
+    let page = vismatch_report::Page {
+        title: &title,
+        input: input.view(),
+        output: output.view(),
+        report: r,
+        mapping: &rendered.mapping,
+        insight: &rendered.insight,
+        json: &json,
+    };
+    let html = vismatch_report::html(&page).map_err(|e| fail(&e))?;
+    write_atomic(path, &html)
 }

@@ -48,6 +48,7 @@ pub mod decision;
 pub mod display;
 mod error;
 pub mod falsecolor;
+pub mod insight;
 pub mod lut;
 pub mod map_pass;
 pub mod mapping;

@@ -9,6 +9,7 @@ use crate::counting::Counted;
 use crate::decision::EffectsPlan;
 use crate::error::PipelineError;
 use crate::fovea::{pixels_per_degree, FovealImage};
+use crate::insight::{self, Insight};
 use crate::mapping::Mapping;
 use crate::picture::Picture;
 use crate::plan::{Plan, Target};
@@ -38,6 +39,8 @@ pub struct Rendered {
     pub report: Report,
     /// The per-pixel visibility maps, when the configuration asks for them.
     pub visibility: Option<VisibilityMaps>,
+    /// What the report page draws: the histogram and its ceiling, the effects' maps.
+    pub insight: Insight,
 }
 
 /// Options of a run that are not about the picture's look.
@@ -144,9 +147,16 @@ pub fn run_adapted(
             }
             None => (None, Vec::new()),
         };
+        let histogram = m.histogram.as_ref().map(|h| {
+            let d = &e.plan.display;
+            insight::histogram_chart(h, &m.choice.mapping, e.rules, config.contrast, d)
+        });
+        let (fw, fh) = (e.fovea.width, e.fovea.height);
+        let maps = insight::effect_maps((fw, fh), la, e.veil_luminance.as_deref(), e.rules);
+        let insight = Insight { histogram, maps };
         let mut report = assemble(e, config, m, written, map_ms);
         report.targets = targets;
-        Ok(Rendered { pixels, primaries, view, mapping, report, visibility })
+        Ok(Rendered { pixels, primaries, view, mapping, report, visibility, insight })
     })
 }
 
