@@ -57,20 +57,7 @@ impl Failure {
     }
 }
 
-/// One line: the error and every cause that adds something.
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut src = e.source();
-    while let Some(c) = src {
-        let t = c.to_string();
-        if !s.contains(&t) {
-            s.push_str(": ");
-            s.push_str(&t);
-        }
-        src = c.source();
-    }
-    s.replace('\n', " ")
-}
+use vismatch_core::error_chain as chain;
 
 /// Parse the process's arguments, run, and return the exit code.
 pub fn main() -> ExitCode {

@@ -33,3 +33,19 @@ pub mod rgbe;
 
 pub use mat3::Mat3;
 pub use primaries::Primaries;
+
+/// An error and every cause that adds something, on one line: how the command line and the
+/// Python package word their errors (`picture.hdr: invalid picture: ...`).
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        let t = c.to_string();
+        if !s.contains(&t) {
+            s.push_str(": ");
+            s.push_str(&t);
+        }
+        src = c.source();
+    }
+    s.replace('\n', " ")
+}

@@ -134,6 +134,14 @@ pub(crate) fn code_16(x: f32) -> u16 {
     quantise(x, u16::MAX)
 }
 
+/// The 8-bit sRGB codes of linear values (row-major, any length), exactly as the PNG writer
+/// stores them: for callers that want the pixels of an 8-bit output without the file (the
+/// Python package's `tonemap`).
+pub fn srgb8_codes(flat: &[f32]) -> Vec<u8> {
+    let lut = lut_8();
+    flat.iter().map(|&x| code_8_with(lut, x)).collect()
+}
+
 /// The 8-bit codes of the whole picture, in parallel.
 fn codes_8(flat: &[f32]) -> Result<Vec<u8>, IoError> {
     let lut = lut_8();

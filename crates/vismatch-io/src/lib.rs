@@ -59,7 +59,7 @@ use std::path::Path;
 
 pub use atomic::write_file_atomically;
 pub use error::{IoError, LimitKind};
-pub use ldr::srgb_encode;
+pub use ldr::{srgb8_codes, srgb_encode};
 pub use limits::Limits;
 pub use openexr::read_exr;
 pub use options::{OutputFormat, PngCompression, WriteOptions};
