@@ -130,7 +130,14 @@ pub(crate) enum PngCompressionArg {
 /// `vismatch histogram IN -o F.json` and `vismatch smooth F.json... --out-dir S`
 /// (docs/sequences.md).
 #[derive(Debug, Parser)]
-#[command(name = "vismatch", version, about, max_term_width = 100)]
+#[command(
+    name = "vismatch",
+    version,
+    about = "Map a high-dynamic-range picture in absolute units (cd/m²) to a display so that what \
+             a person could see in the scene is what they can see on the screen (Ward Larson, \
+             Rushmeier & Piatko 1997, the operator behind RADIANCE's pcond).",
+    max_term_width = 100
+)]
 pub(crate) struct LowArgs {
     /// Input pictures: RADIANCE .hdr/.pic (RGBE or XYZE), OpenEXR .exr or .pfm. More than one
     /// needs --out-dir.

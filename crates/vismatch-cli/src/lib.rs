@@ -59,6 +59,20 @@ impl Failure {
 
 use vismatch_core::error_chain as chain;
 
+/// A clap error folded to one line with its facts: the first paragraph (the message and, for a
+/// missing argument, the arguments it names), without clap's `error: ` prefix and usage.
+pub(crate) fn one_line(text: &str) -> String {
+    let paragraph: Vec<&str> =
+        text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
+    let joined = paragraph.join(" ");
+    let joined = joined.strip_prefix("error: ").unwrap_or(&joined).to_string();
+    if joined.is_empty() {
+        "bad arguments".to_string()
+    } else {
+        joined
+    }
+}
+
 /// Parse the process's arguments, run, and return the exit code.
 pub fn main() -> ExitCode {
     run(std::env::args_os())
@@ -97,10 +111,7 @@ where
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("bad arguments");
-            let first = first.strip_prefix("error: ").unwrap_or(first);
-            eprintln!("vismatch: error: {first} (see vismatch --help)");
+            eprintln!("vismatch: error: {} (see vismatch --help)", one_line(&e.to_string()));
             return ExitCode::from(1);
         }
     };
@@ -179,8 +190,22 @@ fn header_lines(input: &PictureInfo, keep_pixel_aspect: bool, command_line: Stri
 /// Writes the `--map` (`-x`) table: a line `Lw Ld` in cd/m² per histogram bin centre, as
 /// pcond's `-x` writes it.
 fn write_mapping(path: &Path, mapping: &[[f64; 2]]) -> Result<(), Failure> {
-    let text: String = mapping.iter().map(|[w, d]| format!("{w:.6e} {d:.6e}\n")).collect();
+    let text: String =
+        mapping.iter().map(|[w, d]| format!("{} {}\n", c_exp(*w), c_exp(*d))).collect();
     write_atomic(path, &text)
+}
+
+/// `v` as C's `%e` prints it (`2.030610e+00`, `1.000000e-07`): what pcond's `-x` writes, so
+/// that scripts diffing mapping files see the same text. Rust's `{:e}` writes `2.030610e0`.
+fn c_exp(v: f64) -> String {
+    let s = format!("{v:.6e}");
+    match s.split_once('e') {
+        Some((mantissa, exp)) => match exp.parse::<i32>() {
+            Ok(e) => format!("{mantissa}e{}{:02}", if e < 0 { '-' } else { '+' }, e.unsigned_abs()),
+            Err(_) => s.clone(),
+        },
+        None => s, // inf, NaN
+    }
 }
 
 /// Reads a `--targets` file: a JSON list of `{"name", "rect": [x, y, width, height]}`.
@@ -295,6 +320,7 @@ pub(crate) fn render(
     report.timings_ms.read = Some(read_ms);
     report.timings_ms.write = Some(ms_since(t));
     report.input.path = input;
+    report.run.command_line = command_line.replace(['\n', '\r'], " ");
     if let Some(m) = frame.map {
         write_mapping(m, &report.mapping)?;
     }
@@ -484,4 +510,28 @@ fn write_report(
     };
     let html = vismatch_report::html(&page).map_err(|e| fail(&e))?;
     write_atomic(path, &html)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mapping_numbers_are_written_as_c_does() {
+        assert_eq!(c_exp(2.030_61), "2.030610e+00", "pcond's %e");
+        assert_eq!(c_exp(1e-7), "1.000000e-07", "two exponent digits");
+        assert_eq!(c_exp(1.5e123), "1.500000e+123", "three when needed");
+        assert_eq!(c_exp(0.0), "0.000000e+00", "zero");
+    }
+
+    #[test]
+    fn clap_errors_keep_their_facts_on_one_line() {
+        let text = "error: the following required arguments were not provided:\n  --output <OUTPUT>\n\nUsage: vismatch <INPUT>\n";
+        assert_eq!(
+            one_line(text),
+            "the following required arguments were not provided: --output <OUTPUT>",
+            "the missing argument is named"
+        );
+        assert_eq!(one_line(""), "bad arguments", "nothing to say");
+    }
 }

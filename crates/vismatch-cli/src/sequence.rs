@@ -302,7 +302,7 @@ struct SmoothArgs {
 }
 
 /// Parses a subcommand's arguments; help and version print and succeed.
-fn parse<P: Parser>(argv: &[OsString]) -> Result<Option<P>, Failure> {
+fn parse<P: Parser>(name: &str, argv: &[OsString]) -> Result<Option<P>, Failure> {
     match P::try_parse_from(argv) {
         Ok(a) => Ok(Some(a)),
         Err(e) => {
@@ -311,10 +311,8 @@ fn parse<P: Parser>(argv: &[OsString]) -> Result<Option<P>, Failure> {
                 let _ = e.print();
                 return Ok(None);
             }
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("bad arguments");
-            let first = first.strip_prefix("error: ").unwrap_or(first);
-            Err(Failure::Usage(format!("{first} (see vismatch {} --help)", sub_name(argv))))
+            let first = crate::one_line(&e.to_string());
+            Err(Failure::Usage(format!("{first} (see vismatch {name} --help)")))
         }
     }
 }
@@ -326,16 +324,17 @@ fn sub_name(argv: &[OsString]) -> String {
 /// `vismatch histogram ...` and `vismatch smooth ...` (`argv[1]` names which).
 pub(crate) fn main(argv: &[OsString]) -> Result<(), Failure> {
     // clap names the program from the first argument: "vismatch histogram".
-    let mut args = vec![OsString::from(format!("vismatch {}", sub_name(argv)))];
+    let name = sub_name(argv);
+    let mut args = vec![OsString::from(format!("vismatch {name}"))];
     args.extend(argv.iter().skip(2).cloned());
     if argv.get(1).is_some_and(|a| a == "histogram") {
-        let Some(a) = parse::<HistogramArgs>(&args)? else { return Ok(()) };
+        let Some(a) = parse::<HistogramArgs>(&name, &args)? else { return Ok(()) };
         let config = a.op.config().map_err(Failure::Usage)?;
         check_output_dir(&a.output)?;
         let f = measure(&a.input, &config)?;
         return write_file(&a.output, &f);
     }
-    let Some(a) = parse::<SmoothArgs>(&args)? else { return Ok(()) };
+    let Some(a) = parse::<SmoothArgs>(&name, &args)? else { return Ok(()) };
     let model = a.temporal.model().map_err(Failure::Usage)?;
     if !a.out_dir.is_dir() {
         return Err(Failure::Output(format!("{}: not a directory", a.out_dir.display())));

@@ -12,6 +12,8 @@ use vismatch_histogram::LogHistogram;
 /// The whole report.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
+    /// What made it: vismatch's version and the command line (set by the front end).
+    pub run: RunReport,
     /// The input picture.
     pub input: InputReport,
     /// Luminance statistics over every pixel, cd/m².
@@ -38,6 +40,16 @@ pub struct Report {
     /// How `auto` decided, in words ([`crate::rules::Rules::auto_rule`]).
     #[serde(skip)]
     pub auto_rule: String,
+}
+
+/// What made a report.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport {
+    /// vismatch's version.
+    pub version: &'static str,
+    /// The command line, when a front end ran it.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub command_line: String,
 }
 
 /// The observer (docs/visibility.md).
@@ -201,6 +213,7 @@ impl Report {
         veil_fraction: f64,
     ) -> Self {
         Report {
+            run: RunReport { version: env!("CARGO_PKG_VERSION"), command_line: String::new() },
             input: InputReport {
                 path: String::new(),
                 width: plan.width,
