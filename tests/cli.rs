@@ -219,3 +219,50 @@ fn unwritable_output_exits_3() {
     let a = vismatch().arg(&input).arg("-o").arg(d.path()).assert();
     assert!(matches!(a.get_output().status.code(), Some(1) | Some(3)), "directory as output");
 }
+
+#[test]
+fn panoramas_are_recognised_or_named() {
+    use exr::prelude::{self as x, WritableImage};
+    let dir = tempfile::tempdir().unwrap();
+    // An equirectangular OpenEXR with its envmap attribute: mapped as a 360°×180° panorama.
+    let (w, h) = (128usize, 64usize);
+    let write = |path: &std::path::Path, envmap: bool| {
+        let channels = x::SpecificChannels::rgb(|p: x::Vec2<usize>| {
+            let l = if p.y() < h / 2 { 2.0f32 } else { 0.1 };
+            (l, l, l)
+        });
+        let attributes = x::LayerAttributes {
+            environment_map: envmap
+                .then_some(exr::meta::attribute::EnvironmentMap::LatitudeLongitude),
+            ..x::LayerAttributes::default()
+        };
+        let layer = x::Layer::new((w, h), attributes, x::Encoding::SMALL_LOSSLESS, channels);
+        x::Image::from_layer(layer).write().to_file(path).unwrap();
+    };
+    let (pano, plain) = (dir.path().join("pano.exr"), dir.path().join("plain.exr"));
+    write(&pano, true);
+    write(&plain, false);
+    let json = dir.path().join("r.json");
+    let o = vismatch()
+        .arg(&pano)
+        .arg("-o")
+        .arg(dir.path().join("o.png"))
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !String::from_utf8_lossy(&o.stderr).contains("warning"),
+        "no warning for a named panorama"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["input"]["projection"], "equirect", "{}", r["input"]);
+    assert_eq!(r["input"]["fov_deg"][0], 360.0, "{}", r["input"]);
+    // Without the attribute: a warning on stderr that names the option.
+    let o = vismatch().arg(&plain).arg("-o").arg(dir.path().join("o.png")).output().unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("warning") && err.contains("--projection equirect"), "{err}");
+}

@@ -304,6 +304,15 @@ pub(crate) fn render(
     });
     spinner.stop();
     let mut rendered = rendered?;
+    // A panorama without view information is mapped as a 40° view: say so where it is seen.
+    let i = &rendered.report.input;
+    let wide = i.height > 0 && (i.width as f64 / i.height as f64 - 2.0).abs() < 0.02;
+    if wide && i.view_source == vismatch_pipeline::view::ViewSource::Default40 {
+        eprintln!(
+            "vismatch: warning: {input}: a 2:1 picture with no view: mapped as a 40° \
+             perspective view (pcond's rule); for a panorama give --projection equirect"
+        );
+    }
     let opts = WriteOptions {
         depth: hi.depth,
         png_compression: hi.png_compression,

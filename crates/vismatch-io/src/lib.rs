@@ -131,6 +131,17 @@ pub struct PictureInfo {
     /// is kept because a reader that walks the file, as pcond's point sampler does, sees them
     /// in this order.
     pub scan_order: ScanOrder,
+    /// OpenEXR's `envmap` attribute: the picture is an environment map (a panorama).
+    pub envmap: Option<EnvMap>,
+}
+
+/// How an environment map is laid out (OpenEXR's `envmap` attribute).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EnvMap {
+    /// Latitude-longitude: an equirectangular 360°×180° panorama.
+    LatLong,
+    /// The six faces of a cube.
+    Cube,
 }
 
 /// The order of a RADIANCE picture's pixels in its file, from the resolution line
@@ -185,6 +196,7 @@ impl PictureInfo {
             view: None,
             other_lines: Vec::new(),
             scan_order: ScanOrder::default(),
+            envmap: None,
         }
     }
 }

@@ -109,6 +109,10 @@ pub fn read_exr(path: &Path, limits: &Limits) -> Result<HdrPicture, IoError> {
         let xy = |v: x::Vec2<f32>| [f64::from(v.0), f64::from(v.1)];
         Primaries { red: xy(c.red), green: xy(c.green), blue: xy(c.blue), white: xy(c.white) }
     });
+    info.envmap = header.own_attributes.environment_map.map(|e| match e {
+        exr::meta::attribute::EnvironmentMap::LatitudeLongitude => crate::EnvMap::LatLong,
+        exr::meta::attribute::EnvironmentMap::Cube => crate::EnvMap::Cube,
+    });
     let aspect = f64::from(attributes.pixel_aspect);
     info.pixel_aspect = if aspect.is_finite() && aspect > 0.0 { aspect } else { 1.0 };
     Ok(HdrPicture { pixels, info })

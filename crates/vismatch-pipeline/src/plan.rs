@@ -194,7 +194,14 @@ fn resolve_view(
     } else {
         1.0
     };
-    Ok(match View::resolve(&opts, config.projection, config.fov, w, h, aspect)? {
+    // OpenEXR's envmap attribute names a latitude-longitude panorama: equirectangular, unless
+    // the header's view or the options say otherwise.
+    let given = info.view.is_some() || config.view.is_some() || config.projection.is_some();
+    let projection = match (given, info.envmap) {
+        (false, Some(vismatch_io::EnvMap::LatLong)) => Some(crate::view::Projection::Equirect),
+        _ => config.projection,
+    };
+    Ok(match View::resolve(&opts, projection, config.fov, w, h, aspect)? {
         Some(v) => (v, ViewSource::Given),
         None => (default_view(w, h, aspect), ViewSource::Default40),
     })
