@@ -203,20 +203,27 @@ fn summarise(outcomes: &[Option<Outcome>], start: Instant, quiet: bool) -> Resul
     }
 }
 
+/// `item` mapped with `config` (its own adaptation), or skipped when it is up to date and the
+/// run is not forced.
+fn written_unless_up_to_date(
+    hi: &HiArgs,
+    item: &Item,
+    config: &vismatch_pipeline::Config,
+    command_line: &str,
+) -> Result<Outcome, Failure> {
+    if !hi.batch.force && item.up_to_date() {
+        return Ok(Outcome::Skipped);
+    }
+    render(hi, &item.frame(), config, Adaptation::Own, command_line).map(|()| Outcome::Written)
+}
+
 /// Each input on its own.
 fn independent(hi: &HiArgs, items: &[Item], progress: &Progress, command_line: &str) {
     for_each_bounded(items.len(), hi.batch.jobs, |i| {
         if progress.stop.load(Ordering::SeqCst) {
             return;
         }
-        let item = &items[i];
-        let result = if !hi.batch.force && item.up_to_date() {
-            Ok(Outcome::Skipped)
-        } else {
-            render(hi, &item.frame(), &hi.config, Adaptation::Own, command_line)
-                .map(|()| Outcome::Written)
-        };
-        progress.record(i, result);
+        progress.record(i, written_unless_up_to_date(hi, &items[i], &hi.config, command_line));
     });
 }
 
@@ -326,15 +333,8 @@ fn pcond_sequence(
         if progress.stop.load(Ordering::SeqCst) {
             return;
         }
-        let item = &items[i];
-        let result = if !hi.batch.force && item.up_to_date() {
-            Ok(Outcome::Skipped)
-        } else {
-            let mut config = hi.config.clone();
-            config.precomputed_histogram = sequence::histogram_rows(&states[k]);
-            render(hi, &item.frame(), &config, Adaptation::Own, command_line)
-                .map(|()| Outcome::Written)
-        };
-        progress.record(i, result);
+        let mut config = hi.config.clone();
+        config.precomputed_histogram = sequence::histogram_rows(&states[k]);
+        progress.record(i, written_unless_up_to_date(hi, &items[i], &config, command_line));
     });
 }

@@ -166,8 +166,8 @@ impl AdaptationFile {
                 let note = self.note.clone().unwrap_or_default();
                 Ok(Some(Box::new(move |_: &FovealLevels| Ok((state.clone(), note.clone())))))
             }
-            (_, _, Some(rows)) => {
-                config.precomputed_histogram = Some(rows.iter().map(|r| (r[0], r[1])).collect());
+            (_, _, Some(_)) => {
+                config.precomputed_histogram = histogram_rows(self);
                 Ok(None)
             }
             _ => Err(Failure::Input("the adaptation state holds nothing".to_string())),

@@ -122,6 +122,12 @@ struct JndCount {
 }
 
 impl JndCount {
+    /// The table, made once: it depends on nothing but Table 1.
+    fn shared() -> &'static JndCount {
+        static TABLE: std::sync::OnceLock<JndCount> = std::sync::OnceLock::new();
+        TABLE.get_or_init(JndCount::new)
+    }
+
     /// The table over 10⁻⁹-10¹⁰ cd/m², 0.002 apart in ln L (the integrand L/ΔLt(L) is smooth
     /// there: the trapezoid rule's error is below 10⁻⁶ relative).
     fn new() -> Self {
@@ -258,7 +264,7 @@ impl Inputs<'_> {
         use rayon::prelude::*;
         let (w, h) = (self.width, self.height);
         let integral = Integral::new(self.lum, w, h);
-        let jnd = JndCount::new();
+        let jnd = JndCount::shared();
         let rows: Vec<(Vec<f32>, Vec<f32>)> = (0..h)
             .into_par_iter()
             .map(|y| {
@@ -271,7 +277,7 @@ impl Inputs<'_> {
                     let detail = ppd / (2.0 * vismatch_acuity::acuity(la).get());
                     let t = integral.around(x, y, detail);
                     let s = integral.around(x, y, ppd);
-                    let (sc, di, _) = self.sides(&jnd, t, s, fx, fy);
+                    let (sc, di, _) = self.sides(jnd, t, s, fx, fy);
                     scene.push(vismatch_core::cast::to_f32_saturating(sc.contrast_jnd));
                     display.push(vismatch_core::cast::to_f32_saturating(di.contrast_jnd));
                 }
@@ -291,7 +297,7 @@ impl Inputs<'_> {
     /// reported as its nearest pixel).
     pub(crate) fn targets(&self, targets: &[NamedRect]) -> Vec<TargetReport> {
         let integral = Integral::new(self.lum, self.width, self.height);
-        let jnd = JndCount::new();
+        let jnd = JndCount::shared();
         targets
             .iter()
             .map(|t| {
@@ -305,7 +311,7 @@ impl Inputs<'_> {
                 let band = (w.min(h) / 2).max(2);
                 let surround = integral.ring(rect, band);
                 let (cx, cy) = (x as f64 + w as f64 / 2.0 - 0.5, y as f64 + h as f64 / 2.0 - 0.5);
-                let (scene, display, veil) = self.sides(&jnd, mean, surround, cx, cy);
+                let (scene, display, veil) = self.sides(jnd, mean, surround, cx, cy);
                 TargetReport {
                     name: t.name.clone(),
                     rect,
@@ -345,7 +351,7 @@ mod tests {
 
     #[test]
     fn jnd_counts_are_small_differences_over_the_threshold() {
-        let jnd = JndCount::new();
+        let jnd = JndCount::shared();
         // A small difference counts as ΔL/ΔLt(L) (a hundredth of a threshold: a hundredth).
         for l in [1e-3, 0.1, 10.0, 1e4] {
             let th = vismatch_tvi::threshold(l);

@@ -207,11 +207,7 @@ pub fn histogram_svg(h: &HistogramChart) -> Result<String, ReportError> {
                 .label("the ceiling")
                 .legend(|(x, y)| PathElement::new([(x, y), (x + 12, y)], BLACK.stroke_width(2)));
         }
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(chart)?;
+        finish(&mut c)?;
         root.present().map_err(chart)?;
     }
     Ok(svg)
@@ -270,14 +266,21 @@ pub fn curve_svg(
                 PathElement::new([(x, y), (x + 12, y)], RGBColor(120, 120, 120).stroke_width(2))
             });
         }
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(chart)?;
+        finish(&mut c)?;
         root.present().map_err(chart)?;
     }
     Ok(svg)
+}
+
+/// Every chart's legend, the same look on each.
+fn finish<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    c: &mut ChartContext<'a, DB, CT>,
+) -> Result<(), ReportError> {
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(chart)
 }
 
 fn chart<E: std::fmt::Display>(e: E) -> ReportError {
