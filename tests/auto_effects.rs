@@ -9,14 +9,17 @@
 //!
 //! The synthetic scenes are in absolute cd/m²: some sit just under a threshold, some are ones
 //! pcond's `check2do` rules get wrong (checked against `--compat pcond`, which decides by
-//! them). Their expected decisions were set under the published mapping
-//! (`--ceiling-rule paper`: several of them fit the display, where Ward's factor and the
-//! default JND curve show a dark corner differently), so those are asserted under it; the
+//! them). Their expected decisions were set under the published algorithm
+//! (`--ceiling-rule paper --veil-norm eq9`: several of them fit the display, where Ward's
+//! factor and the default JND curve show a dark corner differently, and the ramps sit just
+//! under the veil's threshold with eq 9's normalisation, which the default's centre
+//! normalisation moves: on the 170° ramp from 0.89 to 3.3 code values), so those are asserted
+//! under it; the
 //! contract itself is checked under the default rule as well. The rendered RADIANCE scenes of `tests/scenes` are checked too when
 //! `tests/scenes/render.sh` can provide them.
 
 use crate::auto_scenes::{self as scenes, Scene};
-use crate::util::{vismatch, write_hdr};
+use crate::util::{not_run, venv, vismatch, write_hdr};
 use std::path::{Path, PathBuf};
 
 const EFFECTS: [&str; 3] = ["veil", "acuity", "color"];
@@ -131,8 +134,8 @@ fn check(scene: Scene, expect: &Expect) {
     check_scene(d.path(), &input, scene.name, &Expect::default(), &[]);
 }
 
-/// The mapping the synthetic scenes' expected decisions were set under (module docs).
-const PAPER_RULE: [&str; 2] = ["--ceiling-rule", "paper"];
+/// The algorithm the synthetic scenes' expected decisions were set under (module docs).
+const PAPER_RULE: [&str; 4] = ["--ceiling-rule", "paper", "--veil-norm", "eq9"];
 
 #[test]
 fn r5_veil_needed_under_pcond_range_and_grey_mesopic_scene() {
@@ -161,7 +164,8 @@ fn r5_veil_skipped_over_pcond_range_just_under_threshold() {
 #[test]
 fn r5_wide_views_decide_the_veil_from_the_estimate_when_they_can() {
     let d = tempfile::tempdir().unwrap();
-    let exact = ["--veil-opening", "0", "--ceiling-rule", "paper"];
+    // The estimate is of eq 9's veil, so it decides only under eq 9's normalisation.
+    let exact = ["--veil-opening", "0", "--ceiling-rule", "paper", "--veil-norm", "eq9"];
     for (scene, estimated) in [(scenes::wide3(), true), (scenes::wide10(), false)] {
         let input =
             write_hdr(d.path(), &format!("{}.hdr", scene.name), &scene.pixels, Some(scene.view));
@@ -267,6 +271,7 @@ fn r5_explain_prints_the_plan_and_timings_show_the_analysis() {
         .arg("-o")
         .arg(d.path().join("o.png"))
         .arg("--explain")
+        .args(PAPER_RULE)
         .output()
         .expect("run");
     assert!(out.status.success(), "runs");
@@ -280,7 +285,7 @@ fn r5_explain_prints_the_plan_and_timings_show_the_analysis() {
         "veil reason: {err}"
     );
     assert!(err.contains("within the visibility threshold of 1 code value"), "threshold: {err}");
-    let (_, auto) = run(d.path(), &input, "auto", &[]);
+    let (_, auto) = run(d.path(), &input, "auto", &PAPER_RULE);
     let t = &auto["timings_ms"];
     assert!(t["analysis"].as_f64().is_some_and(|v| v > 0.0), "analysis timed: {t}");
     for stage in ["veil", "acuity", "color"] {
@@ -298,17 +303,15 @@ fn r5_explain_prints_the_plan_and_timings_show_the_analysis() {
 /// what is missing), or `None` with a notice when RADIANCE (pyradiance) is not available.
 fn rendered_scenes() -> Option<Vec<PathBuf>> {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/render.sh");
-    let venv = std::env::var_os("VISMATCH_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv"));
+    let venv = venv();
     let has_radiance = std::process::Command::new(venv.join("bin/python"))
         .args(["-c", "import pyradiance"])
         .status()
         .is_ok_and(|s| s.success());
     if !has_radiance {
-        eprintln!(
-            "skipped: pyradiance not installed in {} (see tests/scenes/render.sh)",
-            venv.display()
+        not_run(
+            "auto effects on the rendered scenes",
+            &format!("pyradiance not installed in {}", venv.display()),
         );
         return None;
     }

@@ -181,13 +181,12 @@ fn two_level_scene_veils_the_dark_half() {
 fn eighteen_decades_map_monotonically_into_the_display() {
     for config in [Config::default(), no_veil()] {
         let r = render("extreme-range.hdr", &config);
-        // Eq 9 divides by the weights of the samples in the picture, so the leftmost column,
-        // with neighbours on one side only, weighs the 10⁹ cd/m² end more and is veiled more
-        // than the next few (as in pcond's `compveil`); from the third column on the output
-        // follows the ramp.
-        let first = if config.veil == Effect::Off { 0 } else { 2 };
+        // Eq 9 divides by the weights of the samples in the picture, so there the leftmost
+        // column, with neighbours on one side only, weighs the 10⁹ cd/m² end more and is
+        // veiled more than the next few (as in pcond's `compveil`); normalised by the
+        // centre's weights (the paper mode's rule) the output follows the ramp from the edge.
         let mut last = -1.0f32;
-        for x in first..64 {
+        for x in 0..64 {
             assert!(v(&r, 4, x) >= last, "{:?} veil: monotonic at column {x}", config.veil);
             last = v(&r, 4, x);
         }
@@ -250,6 +249,51 @@ fn a_scene_that_fits_the_display_is_mapped_linearly() {
     let linear = Config { contrast: vismatch::pipeline::Contrast::Linear, ..Config::default() };
     let r = render("fits-display.hdr", &linear);
     assert!(v(&r, 5, 31) < 1.0 && v(&r, 5, 0) > 0.0, "linear ceiling: inside the display");
+}
+
+/// A display whose white (1.1·10⁻⁶ cd/m²) lies far below vision's absolute threshold
+/// (ΔLt = 10^−2.86 cd/m², Table 1): Ward's factor ΔLt(Ld,mid)/ΔLt(Lw,avg) would show every
+/// pixel hundreds to 10⁸ times above white. Every rule keeps the scene on the display: the
+/// JND-preserving curve (the default) inside [0, 1], Ward's factor (the paper's rule, and the
+/// linear operator asked for) capped so the log-average shows at white, with darker pixels
+/// below it; pcond's rules keep pcond's uncapped factor.
+#[test]
+fn a_display_dimmer_than_vision_keeps_the_scene_on_the_display() {
+    let dim = |c: Config| Config { display_max: 1.1e-6, display_range: 1e8, ..c };
+    for name in ["two-level.hdr", "fits-display.hdr", "constant.hdr"] {
+        let r = render(name, &dim(Config::default()));
+        let (lo, hi) = r.pixels.iter().fold((f32::MAX, 0f32), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(lo >= 0.0 && hi <= 1.0 + 1e-6, "{name} default: {lo}…{hi} outside the display");
+        for config in
+            [dim(paper_rule(Config::default())), dim(Config { linear: true, ..Config::default() })]
+        {
+            let r = render(name, &config);
+            let decisions = r.report.decisions.join("; ");
+            assert!(decisions.contains("capped to show it at white"), "{name}: {decisions}");
+            let (lo, hi) =
+                r.pixels.iter().fold((f32::MAX, 0f32), |(a, b), &v| (a.min(v), b.max(v)));
+            if name == "constant.hdr" {
+                // The log-average is the field itself: at white.
+                assert!((lo - 1.0).abs() < 1e-4 && (hi - 1.0).abs() < 1e-4, "{name}: {lo}…{hi}");
+            } else {
+                // Darker than the log-average below white, brighter above it (8/16-bit
+                // outputs clip these; float outputs keep them, as the linear operator's do).
+                assert!(lo < 1.0 && hi > 1.0, "{name} Ward capped: {lo}…{hi}");
+            }
+        }
+        // The cap never binds on an ordinary display (1-100 cd/m²).
+        let r = render(name, &Config { linear: true, ..Config::default() });
+        let decisions = r.report.decisions.join("; ");
+        assert!(!decisions.contains("capped"), "{name}: {decisions}");
+    }
+    // pcond's rules: its factor, uncapped (its answer, which `vismatch pcond` reproduces).
+    let pcond = dim(Config {
+        compat: vismatch::pipeline::Compat::Pcond,
+        linear: true,
+        ..Config::default()
+    });
+    let r = render("fits-display.hdr", &pcond);
+    assert!(r.pixels.iter().all(|&v| v > 1.0), "pcond: the whole scene above white");
 }
 
 #[test]

@@ -256,18 +256,9 @@ fn pcond_bad_stdin_data_is_an_input_error() {
     assert_eq!(mapping(d.path(), &input, &["-i", "0.5"], ""), none, "no fixations");
 }
 
-/// RADIANCE's pcond: `$VISMATCH_RADIANCE_BIN/pcond`, or pyradiance's.
-fn radiance_bin() -> Option<PathBuf> {
-    let dirs = std::env::var_os("VISMATCH_RADIANCE_BIN").map(PathBuf::from).into_iter().chain(
-        std::iter::once(PathBuf::from("/tmp/rvenv/lib/python3.11/site-packages/pyradiance/bin")),
-    );
-    dirs.into_iter().find(|d| d.join("pcond").is_file() && d.join("pfilt").is_file())
-}
-
 #[test]
 fn pcond_x_matches_radiance_pcond_on_the_sunny_office() {
-    let Some(bin) = radiance_bin() else {
-        eprintln!("skipped: RADIANCE pcond not found (set VISMATCH_RADIANCE_BIN)");
+    let Some(bin) = radiance_bin("pcond_x_matches_radiance_pcond_on_the_sunny_office") else {
         return;
     };
     let d = tempfile::tempdir().unwrap();

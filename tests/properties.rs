@@ -4,7 +4,12 @@
 //!
 //! Case counts are small so CI stays fast; for a longer local run set `PROPTEST_CASES`, e.g.
 //! `PROPTEST_CASES=2000 cargo test --release --test integration properties` (every property
-//! test in the workspace honours it).
+//! test in the workspace honours it). A failure's seed is saved in
+//! `tests/properties.proptest-regressions` (proptest's default persistence) and replayed
+//! first on every later run: commit it with the fix. (Issue 19: one failure of
+//! `linear_ceiling_picture_is_unchanged_by_scaling_the_world` was seen with failures not
+//! persisted, so its seed was lost; 43 000 further cases, 40 000 of them in one release run of
+//! 896 s, did not fail again.)
 
 use glam::DVec3;
 use ndarray::Array3;
@@ -104,7 +109,7 @@ fn render(pixels: Array3<f32>, config: &Config, target: Target) -> Rendered {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(48), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(48), ..ProptestConfig::default() })]
 
     /// Twenty-four decades of finite input, any valid configuration: every output is finite,
     /// 8/16-bit targets lie in [0, 1], and the mapping table is monotonic inside the display.
@@ -197,7 +202,7 @@ fn check_ceiling_at(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(48), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(48), ..ProptestConfig::default() })]
 
     /// The ceilings hold strictly through the whole operator (issue 20): on any picture, for
     /// either ceiling and any display, whatever the effects decide, the mapping's slope is at
@@ -241,7 +246,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(12), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(12), ..ProptestConfig::default() })]
 
     /// Same bytes for any thread count (rayon pools of 1 and 2 threads).
     #[test]
@@ -264,7 +269,7 @@ fn view(projection: Projection, h: f64, v: f64, w: usize, ht: usize) -> View {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(64), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(64), ..ProptestConfig::default() })]
 
     /// Eq 9 is a weighted mean of the other samples: over a uniform field of luminance L the
     /// veil is 0.087·L at every sample with another sample less than 90° away, whatever the
@@ -353,7 +358,7 @@ fn srgb(x: f64) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(16), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(16), ..ProptestConfig::default() })]
 
     /// The integer outputs round-trip too: PNG (8 and 16 bit) and TIFF (8 and 16 bit) store
     /// round(sRGB(v) · max) for every channel, and read back as exactly that code. (RADIANCE,
@@ -384,7 +389,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(24), failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(24), ..ProptestConfig::default() })]
 
     /// The ceilings hold through a sequence too (docs/sequences.md): frames of one picture
     /// scaled up and down by up to four decades (a light switched, the sun behind a cloud), some
@@ -428,6 +433,87 @@ proptest! {
                 let ld = check_ceiling_at(&r, human, x.exp(), (1.0, 100.0))?;
                 prop_assert!(ld >= last, "not monotonic at Lw {}", x.exp());
                 last = ld;
+            }
+        }
+    }
+}
+
+/// Which way a ramp rises.
+#[derive(Clone, Copy, Debug)]
+enum Rise {
+    Right,
+    Left,
+    Down,
+    Up,
+}
+
+/// A `w`×`h` grey ramp rising as `rise` says, log-uniform from 10^`lo` cd/m² over `decades`,
+/// its last `lamp` columns (or rows) along the rise a glare source `jump` decades brighter.
+fn ramp(
+    w: usize,
+    h: usize,
+    rise: Rise,
+    lo: f64,
+    decades: f64,
+    lamp: usize,
+    jump: f64,
+) -> Array3<f32> {
+    let along = |x: usize, y: usize| -> (f64, bool) {
+        let fx = |x: usize| if w > 1 { x as f64 / (w - 1) as f64 } else { 0.0 };
+        let fy = |y: usize| if h > 1 { y as f64 / (h - 1) as f64 } else { 0.0 };
+        let (t, lit) = match rise {
+            Rise::Right => (fx(x), x + lamp >= w),
+            Rise::Left => (1.0 - fx(x), x < lamp),
+            Rise::Down => (fy(y), y + lamp >= h),
+            Rise::Up => (1.0 - fy(y), y < lamp),
+        };
+        (t, lit)
+    };
+    Array3::from_shape_fn((h, w, 3), |(y, x, _)| {
+        let (t, lit) = along(x, y);
+        let log = lo + decades * t + if lit { jump } else { 0.0 };
+        #[expect(clippy::cast_possible_truncation, reason = "10^±15 / 179 is well inside f32")]
+        let v = (10f64.powf(log) / 179.0) as f32;
+        v
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(40), ..ProptestConfig::default() })]
+
+    /// Issue 19: a monotone picture maps to a monotone 8-bit picture through the default
+    /// operator — veil, acuity and colour as `auto` decides — in every direction, with a glare
+    /// source at the bright end or none. Eq 9's own normalisation fails this at the dark edge
+    /// (its border samples weigh distant light up to twice as much); the centre's
+    /// normalisation (`vismatch_glare::VeilNorm::Reference`) keeps it.
+    #[test]
+    fn monotone_ramps_map_to_monotone_8_bit_pictures(
+        w in 2usize..48, h in 2usize..48,
+        rise in prop_oneof![Just(Rise::Right), Just(Rise::Left), Just(Rise::Down), Just(Rise::Up)],
+        lo in -9.0f64..4.0, decades in 0.3f64..18.0,
+        lamp in 0usize..4, jump in 1.0f64..6.0,
+    ) {
+        let p = ramp(w, h, rise, lo, decades, lamp, jump);
+        let r = render(p, &Config::default(), Target::Srgb);
+        // 8-bit codes of the grey channel.
+        let code = |y: usize, x: usize| (f64::from(r.pixels[[y, x, 1]]) * 255.0).round();
+        let rows_rise = matches!(rise, Rise::Right | Rise::Left);
+        let cols_rise = matches!(rise, Rise::Down | Rise::Up);
+        let sign = if matches!(rise, Rise::Left | Rise::Up) { -1.0 } else { 1.0 };
+        if rows_rise {
+            for y in 0..h {
+                for x in 1..w {
+                    prop_assert!(sign * (code(y, x) - code(y, x - 1)) >= 0.0,
+                        "{:?}: row {} not monotone at column {}: {} then {}", rise, y, x, code(y, x - 1), code(y, x));
+                }
+            }
+        }
+        if cols_rise {
+            for x in 0..w {
+                for y in 1..h {
+                    prop_assert!(sign * (code(y, x) - code(y - 1, x)) >= 0.0,
+                        "{:?}: column {} not monotone at row {}: {} then {}", rise, x, y, code(y - 1, x), code(y, x));
+                }
             }
         }
     }

@@ -80,3 +80,43 @@ pub(crate) fn read_map(path: &Path) -> Vec<(f64, f64)> {
         })
         .collect()
 }
+
+/// Says on the terminal that `test` did not run and why, or fails it under CI (`CI` set),
+/// where everything it needs is installed by `.ci/run`. libtest captures `eprintln!` from a
+/// passing test, so a skipped test would read as passed; a write to the stderr handle itself
+/// is not captured and shows in `cargo test`'s output.
+pub(crate) fn not_run(test: &str, why: &str) {
+    use std::io::Write;
+    assert!(std::env::var_os("CI").is_none(), "CI: {test} cannot run: {why}");
+    let _ = writeln!(
+        std::io::stderr(),
+        "{test}: NOT RUN: {why} (install it with `bash tests/scenes/render.sh`; README.md, \
+         \"Conformance with pcond\")"
+    );
+}
+
+/// The venv that holds pyradiance: `$VISMATCH_VENV`, else `<repo>/.venv` (as `.ci/run` and
+/// `tests/scenes/render.sh` make it).
+pub(crate) fn venv() -> PathBuf {
+    std::env::var_os("VISMATCH_VENV")
+        .map_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv"), PathBuf::from)
+}
+
+/// RADIANCE's binaries (pcond and pfilt): `$VISMATCH_RADIANCE_BIN`, else pyradiance's in
+/// [`venv`]; `None` after [`not_run`] when neither has them.
+pub(crate) fn radiance_bin(test: &str) -> Option<PathBuf> {
+    let from_venv = std::fs::read_dir(venv().join("lib")).ok().and_then(|d| {
+        d.filter_map(Result::ok)
+            .map(|e| e.path().join("site-packages/pyradiance/bin"))
+            .find(|p| p.join("pcond").is_file())
+    });
+    let found = std::env::var_os("VISMATCH_RADIANCE_BIN")
+        .map(PathBuf::from)
+        .into_iter()
+        .chain(from_venv)
+        .find(|d| d.join("pcond").is_file() && d.join("pfilt").is_file());
+    if found.is_none() {
+        not_run(test, "RADIANCE's pcond not found (set VISMATCH_RADIANCE_BIN or VISMATCH_VENV)");
+    }
+    found
+}

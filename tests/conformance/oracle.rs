@@ -8,6 +8,22 @@ pub(crate) fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// Says once, on the terminal, that the suite did not run. libtest captures what a passing
+/// test prints with `eprintln!`, so a skipped suite would read "passed … 0.00s"; a write to
+/// the stderr handle itself is not captured and shows in `cargo test`'s output.
+fn not_run() {
+    use std::io::Write;
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = writeln!(
+            std::io::stderr(),
+            "conformance: NOT RUN: RADIANCE's pcond not found, so the tests against pcond pass \
+             without checking anything. Install it with `bash tests/scenes/render.sh` (pyradiance \
+             1.3.1 into .venv) or set VISMATCH_RADIANCE_BIN; README.md, \"Conformance with pcond\""
+        );
+    });
+}
+
 /// pyradiance's folder of RADIANCE binaries.
 pub(crate) struct Radiance {
     pub(crate) bin: PathBuf,
@@ -31,7 +47,7 @@ impl Radiance {
                 panic!("CI: pcond not found (set VISMATCH_RADIANCE_BIN or run .ci/run, which installs pyradiance)")
             }
             None => {
-                eprintln!("conformance: skipped, pcond not found (install pyradiance==1.3.1 into .venv, or run .ci/run)");
+                not_run();
                 None
             }
         }

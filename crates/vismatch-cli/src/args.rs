@@ -4,7 +4,7 @@
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
 use vismatch_io::{OutputFormat, PngCompression};
-use vismatch_pipeline::{CeilingRule, Compat, Config, Contrast, Effect, Projection};
+use vismatch_pipeline::{CeilingRule, Compat, Config, Contrast, Effect, Projection, VeilNormRule};
 
 /// Contrast ceiling names on the command line.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -56,6 +56,16 @@ pub(crate) enum CeilingRuleArg {
     /// As the paper publishes it (and pcond runs it): trimming stops at its tolerance, and a
     /// scene that fits the display gets Ward's factor.
     Paper,
+}
+
+/// How the veil's weighted mean is normalised (eq 9).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub(crate) enum VeilNormArg {
+    /// Where a sample has fewer neighbours than the view's centre (at the border), by the
+    /// centre's weights: no edge is veiled more for being an edge, ramps stay monotone.
+    Centre,
+    /// By each sample's own weights inside the picture, as eq 9 is written (and pcond does).
+    Eq9,
 }
 
 /// Display presets.
@@ -279,6 +289,12 @@ pub(crate) struct OperatorArgs {
     /// 0.25 (also with --compat pcond; 0 there reproduces pcond's veil to its printed precision).
     #[arg(long, value_name = "R")]
     pub(crate) veil_opening: Option<f64>,
+    /// How the veil's weighted mean is normalised: centre (the default; a border sample is
+    /// normalised by the weights of the view's centre, docs/robustness.md) or eq9 (each
+    /// sample by its own weights in the picture, as the paper writes it; the default with
+    /// --compat pcond).
+    #[arg(long, value_enum, value_name = "RULE")]
+    pub(crate) veil_norm: Option<VeilNormArg>,
     /// Evaluate every pixel's tone mapping exactly instead of from a table (slower; the table's
     /// relative error is below 7e-4).
     #[arg(long)]
@@ -531,6 +547,10 @@ impl OperatorArgs {
             veil: self.veil.effect(),
             veil_exact: self.veil_exact,
             veil_opening: self.veil_opening,
+            veil_norm: self.veil_norm.map(|r| match r {
+                VeilNormArg::Centre => VeilNormRule::Centre,
+                VeilNormArg::Eq9 => VeilNormRule::Eq9,
+            }),
             map_exact: self.map_exact,
             acuity: self.acuity.effect(),
             acuity_exact: self.acuity_exact,

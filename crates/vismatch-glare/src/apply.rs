@@ -84,8 +84,49 @@ pub fn apply_to_picture_with(
     params: &VeilParams,
     edges: VeilEdges,
 ) -> Result<(), GlareError> {
+    params.validate()?;
+    apply_field(pixels, veil, Direct::Uniform(params.direct_fraction), fw, fh, edges)
+}
+
+/// Eq 11 with each foveal sample's own direct share ([`crate::Veil`], from
+/// [`crate::veil_normalised`]): pixel = direct(k) · pixel + Lv(k), both interpolated from the
+/// foveal grid as [`apply_to_picture`] interpolates the veil.
+///
+/// # Errors
+/// As [`apply_to_picture`] (the veil's two vectors must both hold `fw`·`fh` samples).
+pub fn apply_veil_to_picture(
+    pixels: &mut Array3<f32>,
+    veil: &crate::Veil,
+    fw: usize,
+    fh: usize,
+    edges: VeilEdges,
+) -> Result<(), GlareError> {
+    if veil.direct.len() != veil.light.len() {
+        return Err(GlareError::LengthMismatch {
+            what: "direct shares against veil",
+            left: veil.direct.len(),
+            right: veil.light.len(),
+        });
+    }
+    // One share everywhere (eq 9's normalisation) is applied as one number, as
+    // [`apply_to_picture`] applies it: bit for bit the same picture.
+    let direct = match veil.direct.first() {
+        Some(&d) if veil.direct.iter().all(|&e| e == d) => Direct::Uniform(d),
+        _ => Direct::PerSample(&veil.direct),
+    };
+    apply_field(pixels, &veil.light, direct, fw, fh, edges)
+}
+
+fn apply_field(
+    pixels: &mut Array3<f32>,
+    veil: &[[f32; 3]],
+    direct: Direct<'_>,
+    fw: usize,
+    fh: usize,
+    edges: VeilEdges,
+) -> Result<(), GlareError> {
     let (rows, cols, channels) = pixels.dim();
-    let field = VeilField::new(veil, fw, fh, rows, cols, params, edges)?;
+    let field = VeilField::new(veil, direct, fw, fh, rows, cols, edges)?;
     if channels != 3 {
         return Err(GlareError::ChannelCount { channels });
     }
@@ -121,12 +162,20 @@ pub fn apply_to_picture_with(
 #[derive(Debug, Clone)]
 pub(crate) struct VeilField<'a> {
     veil: &'a [[f32; 3]],
+    direct: Direct<'a>,
     fw: usize,
     fh: usize,
     rows: usize,
     columns: Vec<Tap>,
-    direct: f64,
     edges: VeilEdges,
+}
+
+/// The share of a pixel's own light that reaches the fovea unscattered: one for the picture,
+/// or one per foveal sample, interpolated as the veil is.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Direct<'a> {
+    Uniform(f64),
+    PerSample(&'a [f64]),
 }
 
 impl<'a> VeilField<'a> {
@@ -138,35 +187,45 @@ impl<'a> VeilField<'a> {
     /// `fw`·`fh` ≠ `veil.len()` or either is 0.
     pub(crate) fn new(
         veil: &'a [[f32; 3]],
+        direct: Direct<'a>,
         fw: usize,
         fh: usize,
         rows: usize,
         cols: usize,
-        params: &VeilParams,
         edges: VeilEdges,
     ) -> Result<Self, GlareError> {
-        params.validate()?;
-        if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(veil.len()) {
-            return Err(GlareError::GridMismatch { fw, fh, samples: veil.len() });
+        let samples = veil.len();
+        if fw == 0 || fh == 0 || fw.checked_mul(fh) != Some(samples) {
+            return Err(GlareError::GridMismatch { fw, fh, samples });
+        }
+        if let Direct::PerSample(d) = direct {
+            if d.len() != samples {
+                return Err(GlareError::GridMismatch { fw, fh, samples: d.len() });
+            }
         }
         let columns = (0..cols).map(|x| tap(x, cols, fw, edges)).collect();
-        Ok(Self { veil, fw, fh, rows, columns, direct: params.direct_fraction, edges })
+        Ok(Self { veil, direct, fw, fh, rows, columns, edges })
     }
 
-    /// A line buffer for [`VeilField::blend_row`] (one per worker, not per pixel).
+    /// A line buffer for [`VeilField::blend_row`] (one per worker, not per pixel): the three
+    /// veil channels and the direct share.
     #[must_use]
-    pub(crate) fn line(&self) -> Vec<[f64; 3]> {
-        vec![[0.0; 3]; self.fw]
+    pub(crate) fn line(&self) -> Vec<[f64; 4]> {
+        vec![[0.0; 4]; self.fw]
     }
 
-    /// Blends the two foveal veil rows around picture row `y` into `line` (`fw` long).
-    pub(crate) fn blend_row(&self, y: usize, line: &mut [[f64; 3]]) {
+    /// Blends the two foveal rows around picture row `y` into `line` (`fw` long).
+    pub(crate) fn blend_row(&self, y: usize, line: &mut [[f64; 4]]) {
         let ty = tap(y, self.rows, self.fh, self.edges);
         let fw = self.fw;
-        let (top, bottom) = (&self.veil[ty.lo * fw..][..fw], &self.veil[ty.hi * fw..][..fw]);
-        for ((l, t), b) in line.iter_mut().zip(top).zip(bottom) {
+        let (top, bottom) = (ty.lo * fw, ty.hi * fw);
+        for (x, l) in line.iter_mut().enumerate() {
+            let (t, b) = (self.veil[top + x], self.veil[bottom + x]);
             for c in 0..3 {
                 l[c] = (1.0 - ty.t) * f64::from(t[c]) + ty.t * f64::from(b[c]);
+            }
+            if let Direct::PerSample(d) = self.direct {
+                l[3] = (1.0 - ty.t) * d[top + x] + ty.t * d[bottom + x];
             }
         }
     }
@@ -176,13 +235,18 @@ impl<'a> VeilField<'a> {
     /// it is a step of a per-pixel loop.)
     #[inline(always)]
     #[must_use]
-    pub(crate) fn add(&self, line: &[[f64; 3]], x: usize, px: [f32; 3]) -> [f32; 3] {
+    pub(crate) fn add(&self, line: &[[f64; 4]], x: usize, px: [f32; 3]) -> [f32; 3] {
         let tx = self.columns[x];
         let (a, b) = (line[tx.lo], line[tx.hi]);
+        // One share for the picture is used as it is (no interpolation to round it).
+        let direct = match self.direct {
+            Direct::Uniform(d) => d,
+            Direct::PerSample(_) => (1.0 - tx.t) * a[3] + tx.t * b[3],
+        };
         let mut out = [0.0f32; 3];
         for (c, o) in out.iter_mut().enumerate() {
             let lv = (1.0 - tx.t) * a[c] + tx.t * b[c];
-            *o = to_f32(self.direct * f64::from(px[c]) + lv);
+            *o = to_f32(direct * f64::from(px[c]) + lv);
         }
         out
     }

@@ -61,13 +61,15 @@
 mod apply;
 mod error;
 mod estimate;
+mod norm;
 mod params;
 mod sum;
 mod tree;
 
-pub use apply::{apply_to_picture, apply_to_picture_with, VeilEdges};
+pub use apply::{apply_to_picture, apply_to_picture_with, apply_veil_to_picture, VeilEdges};
 pub use error::GlareError;
 pub use estimate::{veil_estimate, ESTIMATE_ERROR, NEAR_BLOCKS};
+pub use norm::{grid_solid_angles, veil_normalised, Veil, VeilNorm};
 pub use params::{
     stiles_holladay_age_factor, uniform_field_veil, CieGlare, VeilParams, VeilWeight,
     FOVEA_RADIUS_DEG, MIN_SEPARATION,

@@ -79,10 +79,10 @@ impl Sources {
         }
     }
 
-    /// Per-source values back at their samples' places among `len`; 0 for the samples that
-    /// have no direction.
-    pub(crate) fn scatter(&self, received: Vec<[f32; 3]>, len: usize) -> Vec<[f32; 3]> {
-        let mut out = vec![[0.0f32; 3]; len];
+    /// Per-source values back at their samples' places among `len`; the default (0) for the
+    /// samples that have no direction.
+    pub(crate) fn scatter<T: Copy + Default>(&self, received: Vec<T>, len: usize) -> Vec<T> {
+        let mut out = vec![T::default(); len];
         for (&i, v) in self.index.iter().zip(received) {
             out[i] = v;
         }
@@ -172,11 +172,18 @@ pub fn veil(
     params: &VeilParams,
 ) -> Result<Vec<[f32; 3]>, GlareError> {
     let src = checked_sources(directions, colors, params)?;
+    let received = direct_received(&src, params).into_iter().map(|(v, _)| v).collect();
+    Ok(src.scatter(received, directions.len()))
+}
+
+/// Eq 9 at every source of `src` (in its order) by the direct sum, with the sum of the weights
+/// it divided by (Σ_{j≠i} w_ij; 0 when no source lies within 90°).
+pub(crate) fn direct_received(src: &Sources, params: &VeilParams) -> Vec<([f32; 3], f64)> {
     let n = src.index.len();
     let weight = params.weight;
     let fraction = params.veil_fraction;
     // Receivers are the sources themselves (samples without a direction receive nothing).
-    let received: Vec<[f32; 3]> = (0..n)
+    (0..n)
         .into_par_iter()
         .map(|k| {
             let r = [src.x[k], src.y[k], src.z[k]];
@@ -184,13 +191,12 @@ pub fn veil(
             let above = src.sums(r, k + 1..n, weight);
             let total = below[0] + above[0];
             if !(total > 0.0 && total.is_finite()) {
-                return [0.0; 3];
+                return ([0.0; 3], 0.0);
             }
             let scale = fraction / total;
-            [1, 2, 3].map(|c| to_f32((below[c] + above[c]) * scale))
+            ([1, 2, 3].map(|c| to_f32((below[c] + above[c]) * scale)), total)
         })
-        .collect();
-    Ok(src.scatter(received, directions.len()))
+        .collect()
 }
 
 /// The checks both veil sums make, and their sources.

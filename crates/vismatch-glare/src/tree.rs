@@ -268,7 +268,8 @@ impl Tree {
         }
     }
 
-    /// The veil at each receiver of `leaf` (tree order), from the leaf's interaction `lists`.
+    /// The veil at each receiver of `leaf` (tree order), from the leaf's interaction `lists`,
+    /// with the sum of the weights it divided by.
     #[inline(always)]
     fn leaf_veil(
         &self,
@@ -276,15 +277,15 @@ impl Tree {
         lists: &Lists,
         weight: VeilWeight,
         fraction: f64,
-    ) -> Vec<[f32; 3]> {
+    ) -> Vec<([f32; 3], f64)> {
         (leaf.start..leaf.end)
             .map(|p| {
                 let s = self.sums(p, lists, weight);
                 if !(s[0] > 0.0 && s[0].is_finite()) {
-                    return [0.0; 3];
+                    return ([0.0; 3], 0.0);
                 }
                 let scale = fraction / s[0];
-                [1, 2, 3].map(|c| to_f32(s[c] * scale))
+                ([1, 2, 3].map(|c| to_f32(s[c] * scale)), s[0])
             })
             .collect()
     }
@@ -637,12 +638,31 @@ pub fn veil_with(
     params: &VeilParams,
     sum: VeilSum,
 ) -> Result<Vec<[f32; 3]>, GlareError> {
+    let (src, received) = received_with(directions, colors, params, sum)?;
+    let received = received.into_iter().map(|(v, _)| v).collect();
+    Ok(src.scatter(received, directions.len()))
+}
+
+/// Eq 9 at one source, with the sum of the weights it divided by.
+pub(crate) type Received = ([f32; 3], f64);
+
+/// The checked sources and eq 9 at each of them (in their order), evaluated as `sum` says,
+/// with the sum of the weights each was divided by.
+pub(crate) fn received_with(
+    directions: &[Option<DVec3>],
+    colors: &[[f32; 3]],
+    params: &VeilParams,
+    sum: VeilSum,
+) -> Result<(Sources, Vec<Received>), GlareError> {
     let opening = match (sum, params.weight) {
+        (VeilSum::Tree { opening }, w) if !matches!(w, VeilWeight::Cie(_)) => Some(opening),
         // The CIE weight has no grouped sum: summed directly.
-        (VeilSum::Direct, _) | (_, VeilWeight::Cie(_)) => {
-            return crate::veil(directions, colors, params)
-        }
-        (VeilSum::Tree { opening }, _) => opening,
+        _ => None,
+    };
+    let Some(opening) = opening else {
+        let src = checked_sources(directions, colors, params)?;
+        let received = crate::sum::direct_received(&src, params);
+        return Ok((src, received));
     };
     if !(opening > 0.0 && opening < 1.0) {
         return Err(GlareError::InvalidOpening { value: opening });
@@ -655,7 +675,7 @@ pub fn veil_with(
     // its own lists: the same result for any thread count).
     let mut leaves: Vec<&Node> = tree.nodes.iter().filter(|n| n.children.is_none()).collect();
     leaves.sort_by_key(|n| n.start);
-    let by_leaf: Vec<Vec<[f32; 3]>> = leaves
+    let by_leaf: Vec<Vec<([f32; 3], f64)>> = leaves
         .par_iter()
         .map_init(Lists::default, |lists, leaf| {
             tree.interactions(leaf, lists, weight);
@@ -668,11 +688,11 @@ pub fn veil_with(
         })
         .collect();
     // Back from tree order to the sources' order.
-    let mut received = vec![[0.0f32; 3]; tree.order.len()];
+    let mut received = vec![([0.0f32; 3], 0.0); tree.order.len()];
     for (&k, v) in tree.order.iter().zip(by_leaf.into_iter().flatten()) {
         received[k] = v;
     }
-    Ok(src.scatter(received, directions.len()))
+    Ok((src, received))
 }
 
 #[cfg(test)]

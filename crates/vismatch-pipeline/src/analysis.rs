@@ -139,10 +139,9 @@ pub(crate) struct VeilPrediction {
 pub(crate) fn predict_veil(
     fovea: &FovealImage,
     stats: &CellStats,
-    veil: &[[f32; 3]],
+    veil: &vismatch_glare::Veil,
     spread: f64,
     coef: [f64; 3],
-    direct: f64,
     curves: &VeilCurves<'_>,
     display: &DisplayRange,
 ) -> VeilPrediction {
@@ -150,7 +149,7 @@ pub(crate) fn predict_veil(
     let lum = |c: [f32; 3]| {
         (coef[0] * f64::from(c[0]) + coef[1] * f64::from(c[1]) + coef[2] * f64::from(c[2])).max(0.0)
     };
-    let lv: Vec<f64> = veil.iter().map(|&c| lum(c)).collect();
+    let lv: Vec<f64> = veil.light.iter().map(|&c| lum(c)).collect();
     // The exact sum needs no `low`: only an estimate's spread leaves the decision to it.
     let bounded = spread > 0.0;
     // Each cell's pixels take veil interpolated from its own and its neighbours' centres.
@@ -173,6 +172,7 @@ pub(crate) fn predict_veil(
             let own = [lv[k] * (1.0 - spread), lv[k] * (1.0 + spread)];
             let (mut high, mut low, mut at) = (0.0f64, 0.0f64, 0.0f64);
             let (l0, l1) = (stats.min[k], stats.max[k]);
+            let direct = veil.direct[k];
             if l0 > l1 {
                 return (high, low, at);
             }

@@ -53,6 +53,18 @@ pub enum Effect {
     Off,
 }
 
+/// How the veil's weighted mean is normalised (eq 9; `vismatch_glare::VeilNorm`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VeilNormRule {
+    /// By each sample's own weights inside the picture, as eq 9 is written and pcond does: a
+    /// border sample weighs distant light up to twice as much (docs/robustness.md).
+    Eq9,
+    /// By the weights of the foveal grid's centre sample where a sample has fewer: no sample
+    /// is veiled more for being at the border, a uniform field is unchanged, ramps stay
+    /// monotone.
+    Centre,
+}
+
 /// How strictly the mapping keeps under its contrast ceiling.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -189,6 +201,9 @@ pub struct Config {
     /// [`PCOND_VEIL_OPENING`] in the pcond mode (`Some(0.0)` there reproduces pcond's numbers
     /// to its printed precision).
     pub veil_opening: Option<f64>,
+    /// How the veil's weighted mean is normalised; `None`, the mode's:
+    /// [`VeilNormRule::Centre`] in the paper mode, [`VeilNormRule::Eq9`] in the pcond mode.
+    pub veil_norm: Option<VeilNormRule>,
     /// Evaluate each pixel's tone-mapping multiplier exactly (a logarithm and an exponential
     /// per pixel) instead of from the table of [`crate::lut`] (relative error ≤ 7·10⁻⁴).
     pub map_exact: bool,
@@ -255,6 +270,7 @@ impl Default for Config {
             veil: Effect::Auto,
             veil_exact: false,
             veil_opening: None,
+            veil_norm: None,
             map_exact: false,
             acuity: Effect::Auto,
             acuity_exact: false,

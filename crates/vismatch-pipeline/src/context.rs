@@ -2,7 +2,7 @@
 //! the histogram counts, the pixels per degree), and the two things the `auto` analysis asks of
 //! it: the tone curve the run would use, and the 8-bit output path to predict through.
 
-use crate::config::Config;
+use crate::config::{Config, VeilNormRule};
 use crate::counting::{build_histogram, HistogramInputs};
 use crate::decision::EffectDecision;
 use crate::display::IDENTITY;
@@ -17,6 +17,7 @@ use ndarray::Array3;
 use std::sync::{Arc, Mutex, OnceLock};
 use vismatch_acuity::{AcuityBlur, AcuityFilter};
 use vismatch_color::MesopicPass;
+use vismatch_glare::VeilNorm;
 use vismatch_histogram::LogHistogram;
 use vismatch_io::ColorEncoding;
 
@@ -64,7 +65,20 @@ impl EffectContext<'_> {
         colors: &[[f32; 3]],
     ) -> Result<FovealVeil, PipelineError> {
         let r = self.rules;
-        Ok(vismatch_glare::veil_with(&fovea.direction, colors, &r.veil, r.veil_sum)?)
+        let (fw, fh) = (fovea.width, fovea.height);
+        let omega = match r.veil_norm {
+            VeilNormRule::Eq9 => Vec::new(),
+            VeilNormRule::Centre => vismatch_glare::grid_solid_angles(&fovea.direction, fw, fh),
+        };
+        let norm = match r.veil_norm {
+            VeilNormRule::Eq9 => VeilNorm::Eq9,
+            // The sample at the grid's centre: the fullest surround of a perspective view or
+            // fisheye; a panorama's equator sample, surrounded as well as any other.
+            VeilNormRule::Centre => {
+                VeilNorm::Reference { index: fh / 2 * fw + fw / 2, solid_angle: &omega }
+            }
+        };
+        Ok(vismatch_glare::veil_normalised(&fovea.direction, colors, &r.veil, r.veil_sum, norm)?)
     }
 
     /// The veil on the adaptation samples (eq 12), `veil` the foveal veil when the analysis
@@ -80,7 +94,7 @@ impl EffectContext<'_> {
             Some(v) => v,
             None => self.foveal_veil(fovea, &colors)?,
         };
-        let adapted = vismatch_glare::adapt(&colors, &veil, &self.rules.veil)?;
+        let adapted = veil.adapt(&colors)?;
         fovea.set_colors(&adapted, self.plan.coef);
         Ok(veil)
     }
@@ -89,16 +103,10 @@ impl EffectContext<'_> {
     /// picture ([`crate::picture::Picture::defer_veil`]).
     pub(crate) fn veil_pending<'v>(
         &self,
-        veil: &'v [[f32; 3]],
+        veil: &'v FovealVeil,
         fovea: &FovealImage,
     ) -> PendingVeil<'v> {
-        PendingVeil {
-            veil,
-            fw: fovea.width,
-            fh: fovea.height,
-            params: self.rules.veil,
-            edges: self.rules.veil_edges,
-        }
+        PendingVeil { veil, fw: fovea.width, fh: fovea.height, edges: self.rules.veil_edges }
     }
 
     /// The acuity filter (eq 15) from the adaptation (veil included), never the pixel: the

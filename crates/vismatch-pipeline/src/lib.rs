@@ -65,7 +65,7 @@ mod veil;
 pub mod visibility;
 
 pub use config::{
-    CeilingRule, Compat, Config, ConfigError, Contrast, Effect, Fixations, VeilModel,
+    CeilingRule, Compat, Config, ConfigError, Contrast, Effect, Fixations, VeilModel, VeilNormRule,
     CIE_DEFAULT_AGE, DEFAULT_VEIL_OPENING, PCOND_VEIL_OPENING,
 };
 pub use error::PipelineError;

@@ -200,7 +200,26 @@ pub fn choose(
             Some(ev) => {
                 LinearOperator::with_scale(2f64.powf(ev) * display.ld_max() / white, &display)?
             }
-            None => LinearOperator::from_log_average(log_average, &display, &ceiling)?,
+            None => {
+                let op = LinearOperator::from_log_average(log_average, &display, &ceiling)?;
+                let top = display.ld_max() / log_average;
+                if rules.cap_ward_factor && op.scale() > top {
+                    let decision = format!(
+                        "{decision} (Ward's factor would show the log-average {log_average:.3e} \
+                         cd/m² at {:.3e} times display white: capped to show it at white; \
+                         docs/robustness.md)",
+                        op.scale() / top
+                    );
+                    let op = LinearOperator::with_scale(top, &display)?;
+                    return Ok(MappingChoice {
+                        mapping: Mapping::Linear(op),
+                        linear_fallback,
+                        iterations,
+                        decision,
+                    });
+                }
+                op
+            }
         };
         Ok(MappingChoice { mapping: Mapping::Linear(op), linear_fallback, iterations, decision })
     };

@@ -7,10 +7,10 @@ use ndarray::Array3;
 use std::time::Instant;
 use vismatch_acuity::AcuityBlur;
 use vismatch_color::MesopicPass;
-use vismatch_glare::{VeilEdges, VeilParams};
+use vismatch_glare::VeilEdges;
 
-/// The veil of each foveal sample, row-major.
-pub(crate) type FovealVeil = Vec<[f32; 3]>;
+/// The veil of each foveal sample, row-major, with each sample's direct share.
+pub(crate) type FovealVeil = vismatch_glare::Veil;
 
 /// The acuity filter as [`crate::context::EffectContext::blur`] gives it.
 pub(crate) enum Blur<'p> {
@@ -67,14 +67,7 @@ impl<'p> Picture<'p> {
     pub(crate) fn write_veil(&mut self) -> Result<(), PipelineError> {
         if let Some(v) = self.veil.take() {
             let t = Instant::now();
-            vismatch_glare::apply_to_picture_with(
-                &mut self.pixels,
-                v.veil,
-                v.fw,
-                v.fh,
-                &v.params,
-                v.edges,
-            )?;
+            vismatch_glare::apply_veil_to_picture(&mut self.pixels, v.veil, v.fw, v.fh, v.edges)?;
             self.written_ms.0 += ms_since(t);
         }
         Ok(())
@@ -126,12 +119,11 @@ pub(crate) struct Deferred<'p> {
     pub(crate) color: Option<MesopicPass<'p>>,
 }
 
-/// The veil decided for every pixel (eq 11), as [`vismatch_glare::apply_to_picture_with`]
+/// The veil decided for every pixel (eq 11), as [`vismatch_glare::apply_veil_to_picture`]
 /// takes it.
 pub(crate) struct PendingVeil<'v> {
-    pub(crate) veil: &'v [[f32; 3]],
+    pub(crate) veil: &'v FovealVeil,
     pub(crate) fw: usize,
     pub(crate) fh: usize,
-    pub(crate) params: VeilParams,
     pub(crate) edges: VeilEdges,
 }

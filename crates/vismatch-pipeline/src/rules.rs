@@ -6,7 +6,7 @@
 //! other module looks at the compatibility mode.
 
 use crate::config::{
-    CeilingRule, Compat, Config, VeilModel, CIE_DEFAULT_AGE, DEFAULT_VEIL_OPENING,
+    CeilingRule, Compat, Config, VeilModel, VeilNormRule, CIE_DEFAULT_AGE, DEFAULT_VEIL_OPENING,
     PCOND_VEIL_OPENING,
 };
 use crate::fovea::{FoveaFilter, FoveaRule};
@@ -63,12 +63,20 @@ pub struct Rules {
     pub final_step: FinalStep,
     /// What maps a scene that needs no compression under the human ceiling.
     pub fallback: Fallback,
+    /// Ward's factor capped so that the linear operator shows the world's log-average no
+    /// brighter than display white. The cap binds only on a display whose Weber fraction at
+    /// white, ΔLt(Ld,mid)/Ldmax, exceeds the world's at its log-average (a display dimmer
+    /// than vision's threshold; docs/robustness.md), and it only lowers the slope, so the
+    /// mapping stays under the human ceiling. pcond has no cap.
+    pub cap_ward_factor: bool,
     /// The threshold-versus-intensity model of the human ceiling (eq 7) and Ward's factor.
     pub threshold: &'static dyn ThresholdModel,
     /// The veil's constants and weight (eq 9-12).
     pub veil: VeilParams,
     /// How the veil sum is evaluated.
     pub veil_sum: VeilSum,
+    /// How the veil's weighted mean is normalised.
+    pub veil_norm: VeilNormRule,
     /// How the foveal veil is interpolated beyond the outer samples (eq 11).
     pub veil_edges: VeilEdges,
     /// Which mip-map level each acuity is read from (eq 15).
@@ -141,9 +149,11 @@ impl Rules {
                 ceiling_rule: paper_rule.0,
                 final_step: paper_rule.1,
                 fallback: paper_rule.2,
+                cap_ward_factor: true,
                 threshold: &vismatch_tvi::Ferwerda1996,
                 veil: observer(VeilParams::PAPER),
                 veil_sum: veil_sum(VeilSum::Tree { opening: DEFAULT_VEIL_OPENING }),
+                veil_norm: config.veil_norm.unwrap_or(VeilNormRule::Centre),
                 veil_edges: VeilEdges::Clamp,
                 acuity_levels: LevelRule::Paper,
                 mesopic_rgb: Mesopic::paper(),
@@ -165,6 +175,7 @@ impl Rules {
                 ceiling_rule: pcond_rule.0,
                 final_step: pcond_rule.1,
                 fallback: pcond_rule.2,
+                cap_ward_factor: false,
                 // Table 1 with pcond's own constants (`htcontrs`), so `pcond -s` is reproduced to the
                 // last digit.
                 threshold: &vismatch_tvi::PcondThreshold,
@@ -172,6 +183,7 @@ impl Rules {
                 // The grouped sum, within RADIANCE's own tolerance of pcond (every pair, which
                 // reproduces pcond's numbers, with `--veil-opening 0`).
                 veil_sum: veil_sum(VeilSum::Tree { opening: PCOND_VEIL_OPENING }),
+                veil_norm: config.veil_norm.unwrap_or(VeilNormRule::Eq9),
                 // pcond's `addveil` extrapolates beyond the outer samples.
                 veil_edges: VeilEdges::Extrapolate,
                 acuity_levels: LevelRule::Pcond,

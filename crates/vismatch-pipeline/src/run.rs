@@ -131,6 +131,7 @@ pub fn run_adapted(
             fw: e.fovea.width,
             fh: e.fovea.height,
             direct: e.rules.veil.direct_fraction,
+            directs: e.veil_direct.as_deref(),
             age_factor: report::threshold_factor(config),
             mapping: &m.choice.mapping,
         });
@@ -182,6 +183,8 @@ struct Effected<'a> {
     lum: Option<Vec<f32>>,
     /// The foveal veil's luminance, cd/m², when the veil applies.
     veil_luminance: Option<Vec<f64>>,
+    /// Each foveal sample's direct share (eq 11, 12), when the veil ran.
+    veil_direct: Option<Vec<f64>>,
     /// True when a sequence's state replaced the foveal samples' levels.
     relevelled: bool,
     /// The sequence's note on the levels, for the report.
@@ -239,9 +242,16 @@ fn through_effects<T>(
     let veil =
         veil::stage(&ctx, &mut fovea, &census.pixels, census.cells.as_ref(), up.map(|p| &p.veil))?;
     drop(census.cells);
+    // Each sample's direct share where the normalisation made them differ (else the rules').
+    let veil_direct = veil
+        .veil
+        .as_ref()
+        .filter(|v| v.direct.iter().any(|&d| d != rules.veil.direct_fraction))
+        .map(|v| v.direct.clone());
     let veil_luminance = veil.veil.as_ref().map(|v| {
         let k = plan.coef;
-        v.iter()
+        v.light
+            .iter()
             .map(|c| k[0] * f64::from(c[0]) + k[1] * f64::from(c[1]) + k[2] * f64::from(c[2]))
             .collect()
     });
@@ -289,6 +299,7 @@ fn through_effects<T>(
             counted: &counted,
             lum,
             veil_luminance,
+            veil_direct,
             relevelled,
             adaptation_note,
             effects: EffectsPlan { veil: veil.decision, acuity, color },

@@ -4,6 +4,7 @@
 
 use crate::analysis::{self, VeilCurves, VISIBLE_STEP_CODES};
 use crate::census::{luminances_with_cells, CellGrid, CellStats};
+use crate::config::VeilNormRule;
 use crate::context::{EffectContext, StageTime};
 use crate::decision::EffectDecision;
 use crate::error::PipelineError;
@@ -87,8 +88,8 @@ pub(crate) fn decide_veil(
     let params = ctx.rules.veil;
     let colors = fovea.colors();
     let off = ctx.curve_for(&fovea.luminance)?;
-    let predict = |veil: &[[f32; 3]], spread: f64| -> Result<_, PipelineError> {
-        let adapted = vismatch_glare::adapt(&colors, veil, &params)?;
+    let predict = |veil: &FovealVeil, spread: f64| -> Result<_, PipelineError> {
+        let adapted = veil.adapt(&colors)?;
         let mut veiled = fovea.clone();
         veiled.set_colors(&adapted, ctx.plan.coef);
         let on = ctx.curve_for(&veiled.luminance)?;
@@ -101,7 +102,6 @@ pub(crate) fn decide_veil(
             veil,
             spread,
             ctx.plan.coef,
-            params.direct_fraction,
             &curves,
             &ctx.plan.display,
         ))
@@ -109,7 +109,12 @@ pub(crate) fn decide_veil(
     // The estimate pays off only against the O(n²) sum: the grouped sum (the default) is as
     // fast as the estimate on large grids, within its own stated error, and is kept for the
     // veil stage, so it decides directly.
-    if fovea.luminance.len() >= ESTIMATE_MIN_SAMPLES && ctx.rules.veil_sum == VeilSum::Direct {
+    // The estimate is of eq 9's own normalisation; under the centre's it would be of another
+    // veil, so it decides only for eq 9.
+    if fovea.luminance.len() >= ESTIMATE_MIN_SAMPLES
+        && ctx.rules.veil_sum == VeilSum::Direct
+        && ctx.rules.veil_norm == VeilNormRule::Eq9
+    {
         let est = vismatch_glare::veil_estimate(
             &fovea.direction,
             &colors,
@@ -117,6 +122,7 @@ pub(crate) fn decide_veil(
             fovea.height,
             &params,
         )?;
+        let est = FovealVeil::uniform(est, params.direct_fraction);
         let p = predict(&est, vismatch_glare::ESTIMATE_ERROR)?;
         if p.high <= VISIBLE_STEP_CODES {
             return Ok((analysis::veil_decision(&p, false, true), None));

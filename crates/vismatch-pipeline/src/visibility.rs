@@ -108,6 +108,8 @@ pub(crate) struct Inputs<'a> {
     pub(crate) fh: usize,
     /// Share of a pixel's light reaching the eye unscattered when the veil applies (eq 11).
     pub(crate) direct: f64,
+    /// Each foveal sample's share instead, where the veil's normalisation made them differ.
+    pub(crate) directs: Option<&'a [f64]>,
     /// The observer's threshold factor (Adrian's; 1 for the paper's observer).
     pub(crate) age_factor: f64,
     pub(crate) mapping: &'a Mapping,
@@ -236,7 +238,11 @@ impl Inputs<'_> {
     fn sides(&self, jnd: &JndCount, t: f64, s: f64, x: f64, y: f64) -> (Side, Side, f64) {
         let la = self.foveal(self.la, x, y);
         let lv = self.veil.map_or(0.0, |v| self.foveal(v, x, y));
-        let direct = if self.veil.is_some() { self.direct } else { 1.0 };
+        let direct = match (self.veil, self.directs) {
+            (None, _) => 1.0,
+            (Some(_), Some(d)) => self.foveal(d, x, y),
+            (Some(_), None) => self.direct,
+        };
         let (rt, rs) = (direct * t + lv, direct * s + lv);
         let th = vismatch_tvi::threshold(la) * self.age_factor;
         let finite = |c: f64| if c.is_finite() { c } else { 0.0 };
