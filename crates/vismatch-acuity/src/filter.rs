@@ -3,7 +3,7 @@
 
 use crate::acuity::acuity;
 use crate::error::AcuityError;
-use crate::pyramid::Coarse;
+use crate::pyramid::{Coarse, PyramidEdges};
 use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
 use vismatch_core::cast::floor_index;
@@ -23,7 +23,8 @@ pub enum LevelRule {
     /// `pcond`'s `initacuity`/`acusample` (pcond4.c): the sample size is
     /// sr = (π/180)/√(Ω/2)/R = √2·ppd/R pixels (Ω the pixel's solid angle; `pcond` takes half
     /// the cross product of the ray-direction differentials), i.e. 2√2 ≈ 2.83 times the
-    /// paper's size. sr is computed at each foveal sample and interpolated bilinearly (not La);
+    /// paper's size. sr is computed at each inner foveal sample, copied to the outer ones from
+    /// their inner neighbours (as `initacuity` does), and interpolated bilinearly (not La);
     /// sr ≤ 1 leaves the pixel unchanged; otherwise the two levels with 2^j ≤ sr < 2^(j+1) are
     /// blended linearly in size, weight (sr − 2^j)/2^j on level j+1. (`pcond` also lets a
     /// negative acuity through, which disables the blur below La ≈ 6.5·10⁻¹⁰ cd/m²; here the
@@ -51,6 +52,21 @@ impl LevelRule {
             }
         }
     }
+}
+
+/// `pcond`'s sample size at every foveal sample (`initacuity`): computed at the inner samples
+/// only (pcond's solid angle takes differences of the neighbours' ray directions), and each
+/// outer sample given the size of the nearest inner one, so the size is flat over the outer
+/// 1½ foveal cells. An axis of fewer than three samples has no inner ones (pcond reads
+/// memory it never wrote there); each sample keeps its own size along it.
+fn pcond_rates(r: &[f64], ppd: &[f64], fw: usize, fh: usize) -> Vec<f64> {
+    let inner = |i: usize, n: usize| if n >= 3 { i.clamp(1, n - 2) } else { i };
+    (0..fw * fh)
+        .map(|k| {
+            let src = inner(k / fw, fh) * fw + inner(k % fw, fw);
+            LevelRule::Pcond.size(ppd[src], r[src])
+        })
+        .collect()
 }
 
 /// Bilinear interpolation on the foveal grid, row 0 at the top, at the [`Tap`]s of a pixel's
@@ -92,7 +108,7 @@ impl<'a> BlurSizes<'a> {
         let r: Vec<f64> = la.iter().map(|&l| acuity(l).get()).collect();
         let rate: Vec<f64> = match rule {
             LevelRule::Paper => Vec::new(),
-            LevelRule::Pcond => r.iter().zip(ppd).map(|(&r, &p)| rule.size(p, r)).collect(),
+            LevelRule::Pcond => pcond_rates(&r, ppd, fw, fh),
         };
         // Per foveal cell (the square between four samples): can any pixel in it need a blur?
         // R is monotonic in La and bilinear weights are convex, so the pixel's R is at least
@@ -336,8 +352,9 @@ pub struct BlurRow {
 }
 
 impl<'a> AcuityBlur<'a> {
-    /// Prepares the filter for `pixels` (see [`blur_to_acuity_with`] for the arguments). The
-    /// pyramid is built only when some pixel needs a blur.
+    /// Prepares the filter for `pixels` (see [`blur_to_acuity_with`] for the arguments), with
+    /// the pyramid's default borders ([`PyramidEdges::Clamp`]). The pyramid is built only when
+    /// some pixel needs a blur.
     ///
     /// # Errors
     /// As [`blur_to_acuity_with`].
@@ -349,10 +366,27 @@ impl<'a> AcuityBlur<'a> {
         fh: usize,
         rule: LevelRule,
     ) -> Result<Self, AcuityError> {
+        Self::with_edges(pixels, la, pixels_per_degree, fw, fh, rule, PyramidEdges::Clamp)
+    }
+
+    /// [`AcuityBlur::new`] with the pyramid's border rule `edges`: [`PyramidEdges::Pcond`]
+    /// (with [`LevelRule::Pcond`]) reproduces `pcond -a` up to the picture's borders.
+    ///
+    /// # Errors
+    /// As [`blur_to_acuity_with`].
+    pub fn with_edges(
+        pixels: ArrayView3<f32>,
+        la: &'a [f64],
+        pixels_per_degree: &'a [f64],
+        fw: usize,
+        fh: usize,
+        rule: LevelRule,
+        edges: PyramidEdges,
+    ) -> Result<Self, AcuityError> {
         validate(&pixels, la, pixels_per_degree, fw, fh)?;
         let (height, width, _) = pixels.dim();
         let sizes = BlurSizes::new(la, pixels_per_degree, fw, fh, width, rule);
-        let coarse = sizes.any().then(|| Coarse::new(pixels));
+        let coarse = sizes.any().then(|| Coarse::new(pixels, edges));
         Ok(AcuityBlur { sizes, coarse, rule, width, height })
     }
 
@@ -424,6 +458,32 @@ mod tests {
 }
 
 #[cfg(test)]
+mod pcond_rate_tests {
+    use super::*;
+
+    #[test]
+    fn pcond_rates_copy_the_perimeter_from_the_inner_samples() {
+        // initacuity: sizes at the inner samples of a 4×3 grid, each outer one copied from its
+        // nearest inner neighbour (column held to 1..=2, row to 1).
+        let (fw, fh) = (4, 3);
+        let la: Vec<f64> = (0..fw * fh).map(|k| 10f64.powf(k as f64 / 3.0 - 4.0)).collect();
+        let ppd: Vec<f64> = (0..fw * fh).map(|k| 20.0 + k as f64).collect();
+        let sizes = BlurSizes::new(&la, &ppd, fw, fh, 40, LevelRule::Pcond);
+        let own = |k: usize| LevelRule::Pcond.size(ppd[k], acuity(la[k]).get());
+        for (k, src) in [(0, 5), (1, 5), (2, 6), (3, 6), (4, 5), (5, 5), (6, 6), (7, 6), (8, 5)] {
+            assert_eq!(sizes.rate[k].to_bits(), own(src).to_bits(), "sample {k} from {src}");
+        }
+        assert_eq!(sizes.rate[11].to_bits(), own(6).to_bits(), "corner from the inner corner");
+        assert_ne!(sizes.rate[0], own(0), "the outer sample's own size is not used");
+        // Fewer than three samples on an axis: no inner ones; each keeps its own along it.
+        let sizes = BlurSizes::new(&la[..8], &ppd[..8], 4, 2, 40, LevelRule::Pcond);
+        for (k, src) in [(0, 1), (4, 5), (7, 6)] {
+            assert_eq!(sizes.rate[k].to_bits(), own(src).to_bits(), "2-row grid: {k} from {src}");
+        }
+    }
+}
+
+#[cfg(test)]
 mod in_place_tests {
     use super::*;
     use crate::Pyramid;
@@ -434,13 +494,13 @@ mod in_place_tests {
         pixels: &Array3<f32>,
         la: &[f64],
         ppd: &[f64],
-        fw: usize,
-        fh: usize,
+        (fw, fh): (usize, usize),
         rule: LevelRule,
+        edges: PyramidEdges,
     ) -> Array3<f32> {
         let (h, w, _) = pixels.dim();
         let sizes = BlurSizes::new(la, ppd, fw, fh, w, rule);
-        let pyr = Pyramid::new(pixels.view()).expect("pyramid");
+        let pyr = Pyramid::with_edges(pixels.view(), edges).expect("pyramid");
         let mut out = pixels.clone();
         for y in 0..h {
             let gy = sizes.row(y, h);
@@ -466,16 +526,26 @@ mod in_place_tests {
         });
         // From the acuity floor up to daylight across the grid: some pixels blurred, some not,
         // at levels below and above 1.
-        let la: Vec<f64> = (0..fw * fh).map(|k| 10f64.powf(k as f64 / 5.0 - 4.0)).collect();
+        let la: Vec<f64> = (0..fw * fh).map(|k| 10f64.powf(k as f64 / 3.0 - 4.0)).collect();
         let ppd = vec![30.0; fw * fh];
         for rule in [LevelRule::Paper, LevelRule::Pcond] {
-            let want = reference(&pixels, &la, &ppd, fw, fh, rule);
+            let want = reference(&pixels, &la, &ppd, (fw, fh), rule, PyramidEdges::Clamp);
             let mut got = pixels.clone();
             blur_to_acuity_in_place(&mut got, &la, &ppd, fw, fh, rule).expect("blur");
             let same = got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
             assert!(same, "{rule:?}: in place differs from the pyramid sample");
             let changed = got.iter().zip(&pixels).filter(|(a, b)| a != b).count();
             assert!(changed > 0 && changed < got.len(), "{rule:?}: {changed} changed");
+            // pcond's borders, through the per-pixel filter.
+            let edges = PyramidEdges::Pcond;
+            let want = reference(&pixels, &la, &ppd, (fw, fh), rule, edges);
+            let blur = AcuityBlur::with_edges(pixels.view(), &la, &ppd, fw, fh, rule, edges)
+                .expect("blur");
+            let mut got = pixels.clone();
+            blur.apply_in_place(&mut got);
+            let same = got.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{rule:?} {edges:?}: the filter differs from the pyramid sample");
+            assert!(got.iter().all(|v| v.is_finite() && *v >= 0.0), "{rule:?}: finite, ≥ 0");
         }
     }
 }

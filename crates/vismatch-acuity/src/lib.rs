@@ -41,8 +41,10 @@
 //! Nyquist limit of the eye's resolution, and interpolates La from the foveal grid. `pcond`
 //! ([`LevelRule::Pcond`]) uses a sample size of √2·ppd/R, interpolates that size instead of La,
 //! blends levels linearly in size rather than in level, and lets a negative acuity through.
-//! Its pyramid drops an odd last row or column and extrapolates at the borders; this one keeps
-//! every pixel at equal weight and clamps.
+//! Its pyramid drops an odd last row or column at every level and extrapolates near the
+//! borders; the default pyramid here keeps every pixel at equal weight and clamps
+//! ([`PyramidEdges::Clamp`]), and [`PyramidEdges::Pcond`] (through [`AcuityBlur::with_edges`]
+//! or [`Pyramid::with_edges`]) does as `pcond` does.
 //!
 //! # Non-finite input
 //!
@@ -67,4 +69,4 @@ pub use filter::{
     blur_sizes, blur_to_acuity, blur_to_acuity_in_place, blur_to_acuity_with, AcuityBlur, BlurRow,
     LevelRule,
 };
-pub use pyramid::Pyramid;
+pub use pyramid::{Pyramid, PyramidEdges};

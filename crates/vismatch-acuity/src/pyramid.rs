@@ -7,6 +7,39 @@ use ndarray::{Array3, ArrayView3, Axis};
 use rayon::prelude::*;
 use vismatch_core::cast::{floor_index, to_f32};
 
+/// How a [`Pyramid`] is built and read near the picture's borders: the one place where the
+/// paper's mip-map (which says nothing of borders) and RADIANCE `pcond`'s scan bars differ
+/// (pcond4.c: `getascan` builds them, `ascanval` reads them). The sizes of the levels are the
+/// same in both (⌊n/2⌋ per side and level, at least 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PyramidEdges {
+    /// Every pixel weighs the same in every level (an odd side widens the box to n/⌊n/2⌋
+    /// pixels, so each level keeps the picture's mean) and a level's samples are mapped onto
+    /// the picture by the ratio of their sizes; beyond the outermost sample centres the edge
+    /// values hold (clamped, never extrapolated). The default, and the paper mode's rule.
+    #[default]
+    Clamp,
+    /// What `pcond` does, so that its pictures are reproduced up to their borders:
+    ///
+    /// - each level is the plain 2×2 mean of the one below (`getascan`), so an odd last row or
+    ///   column is dropped at every level: level k is the 2ᵏ×2ᵏ box mean of the picture's first
+    ///   ⌊W/2ᵏ⌋·2ᵏ columns and ⌊H/2ᵏ⌋·2ᵏ rows, and its sample i is centred on picture pixel
+    ///   (i + ½)·2ᵏ − ½ whatever the picture's size;
+    /// - `ascanval` interpolates between the two samples nearest to the pixel that lie inside
+    ///   the level (the pair starting at index ⌊u⌋ held to [0, n − 2]) with the weight left
+    ///   free, so within half a sample of the first centre, and beyond the last (up to
+    ///   1½ samples where rows or columns were dropped), it extrapolates the line through
+    ///   the two outermost samples;
+    /// - and it raises a negative result of that extrapolation to 0, channel by channel.
+    ///
+    /// Where a level has a single sample on an axis (`pcond` reads outside its arrays there),
+    /// that sample holds across the axis. `pcond` only interpolates between levels; here the
+    /// level index is still clamped to the last level, so a blur wider than the picture is
+    /// not extrapolated across levels as `pcond`'s `acusample` would.
+    Pcond,
+}
+
 /// The input pixels one output pixel of a 1-D halving covers, with their weights (at most four:
 /// a span of n/⌊n/2⌋ ≤ 3 input pixels can straddle four).
 #[derive(Clone, Copy, Debug)]
@@ -38,14 +71,32 @@ fn halving_taps(n_in: usize, n_out: usize) -> Vec<Taps> {
         .collect()
 }
 
-/// One level down: each side halved (⌊n/2⌋, at least 1) with an area-weighted box, sums in f64.
-/// Rows are computed in parallel, each by one thread, so the result does not depend on the
-/// thread count.
-fn halve(src: ArrayView3<f32>) -> Array3<f32> {
+/// `pcond`'s taps for `n_in` → ⌊n_in/2⌋ samples (`getascan`): output i is the mean of inputs
+/// 2i and 2i + 1, so an odd last input is left out; a single input is kept as it is.
+fn pair_taps(n_in: usize, n_out: usize) -> Vec<Taps> {
+    (0..n_out)
+        .map(|i| {
+            if n_in >= 2 {
+                Taps { start: 2 * i, len: 2, w: [0.5, 0.5, 0.0, 0.0] }
+            } else {
+                Taps { start: 0, len: 1, w: [1.0, 0.0, 0.0, 0.0] }
+            }
+        })
+        .collect()
+}
+
+/// One level down: each side halved (⌊n/2⌋, at least 1) with the box of `edges` (area-weighted,
+/// or `pcond`'s 2×2 pairs), sums in f64. Rows are computed in parallel, each by one thread, so
+/// the result does not depend on the thread count.
+fn halve(src: ArrayView3<f32>, edges: PyramidEdges) -> Array3<f32> {
     let (h, w, _) = src.dim();
     let (oh, ow) = ((h / 2).max(1), (w / 2).max(1));
-    let xt = halving_taps(w, ow);
-    let yt = halving_taps(h, oh);
+    let taps = match edges {
+        PyramidEdges::Clamp => halving_taps,
+        PyramidEdges::Pcond => pair_taps,
+    };
+    let xt = taps(w, ow);
+    let yt = taps(h, oh);
     let mut out = Array3::<f32>::zeros((oh, ow, 3));
     out.axis_iter_mut(Axis(0)).into_par_iter().zip(yt.par_iter()).for_each(|(mut row, ty)| {
         for (x, tx) in xt.iter().enumerate() {
@@ -72,9 +123,11 @@ fn halve(src: ArrayView3<f32>) -> Array3<f32> {
 /// further level halves each side (⌊n/2⌋, at least 1, the sizes `pcond` uses) with an
 /// area-weighted 2×2 box, down to 1×1.
 ///
-/// When a side is odd the box is widened to n/⌊n/2⌋ pixels so that every input pixel weighs the
-/// same: each level has exactly the mean of the picture (up to f32 rounding), where `pcond`
-/// drops the last row or column. Non-finite pixels count as 0 in the coarser levels.
+/// By default ([`PyramidEdges::Clamp`]) when a side is odd the box is widened to n/⌊n/2⌋
+/// pixels so that every input pixel weighs the same: each level has exactly the mean of the
+/// picture (up to f32 rounding), and sampling clamps at the borders. [`PyramidEdges::Pcond`]
+/// drops the odd last row or column and extrapolates near the borders, as `pcond` does.
+/// Non-finite pixels count as 0 in the coarser levels.
 #[derive(Clone, Debug)]
 pub struct Pyramid<'a> {
     base: ArrayView3<'a, f32>,
@@ -89,33 +142,43 @@ pub struct Pyramid<'a> {
 #[derive(Clone, Debug)]
 pub(crate) struct Coarse {
     levels: Vec<Array3<f32>>,
-    /// Per level, 0 included: (columns, rows) of the level over those of the picture, to map
-    /// coordinates without a division per sample.
+    /// Per level, 0 included: the factor from picture coordinates to the level's on each
+    /// axis (columns, rows), to map coordinates without a division per sample: the level's
+    /// size over the picture's ([`PyramidEdges::Clamp`]) or 2⁻ᵏ ([`PyramidEdges::Pcond`]).
     scale: Vec<(f64, f64)>,
+    edges: PyramidEdges,
+    /// The picture's (columns, rows), to which sampling coordinates are clamped.
+    size: (usize, usize),
 }
 
 impl Coarse {
-    /// Levels 1 and up of `pixels` (already checked non-empty with three channels).
-    pub(crate) fn new(pixels: ArrayView3<'_, f32>) -> Self {
+    /// Levels 1 and up of `pixels` (already checked non-empty with three channels), built and
+    /// read by the rule of `edges`.
+    pub(crate) fn new(pixels: ArrayView3<'_, f32>, edges: PyramidEdges) -> Self {
         let (height, width, _) = pixels.dim();
         let mut levels: Vec<Array3<f32>> = Vec::new();
         let (mut h, mut w) = (height, width);
         while h > 1 || w > 1 {
             let next = match levels.last() {
-                Some(prev) => halve(prev.view()),
-                None => halve(pixels),
+                Some(prev) => halve(prev.view(), edges),
+                None => halve(pixels, edges),
             };
             (h, w) = (next.dim().0, next.dim().1);
             levels.push(next);
         }
+        let mut cell = 1.0f64;
         let scale = std::iter::once((1.0, 1.0))
-            .chain(
-                levels
-                    .iter()
-                    .map(|c| (c.dim().1 as f64 / width as f64, c.dim().0 as f64 / height as f64)),
-            )
+            .chain(levels.iter().map(|c| match edges {
+                PyramidEdges::Clamp => {
+                    (c.dim().1 as f64 / width as f64, c.dim().0 as f64 / height as f64)
+                }
+                PyramidEdges::Pcond => {
+                    cell *= 0.5;
+                    (cell, cell)
+                }
+            }))
             .collect();
-        Coarse { levels, scale }
+        Coarse { levels, scale, edges, size: (width, height) }
     }
 
     /// Number of levels, the picture included.
@@ -132,7 +195,11 @@ impl Coarse {
         let (h, w, _) = lv.dim();
         // Standard layout by construction (fresh arrays).
         let data = lv.as_slice().unwrap_or(&[]);
-        bilinear_in(data, w, h, self.scale[i + 1], x, y)
+        let level = Level { data, w, h, scale: self.scale[i + 1] };
+        match self.edges {
+            PyramidEdges::Clamp => level.bilinear(x, y),
+            PyramidEdges::Pcond => level.pcond(x, y, self.size),
+        }
     }
 
     /// Trilinear sample at picture coordinates (x, y), pixel centres at integers, as
@@ -164,16 +231,29 @@ impl Coarse {
 }
 
 impl<'a> Pyramid<'a> {
-    /// Build the pyramid of `pixels`, shape (rows, columns, 3), any memory layout.
+    /// Build the pyramid of `pixels`, shape (rows, columns, 3), any memory layout, with the
+    /// default borders ([`PyramidEdges::Clamp`]).
     ///
     /// # Errors
     /// [`AcuityError::InvalidShape`] for an empty picture or one without three channels.
     pub fn new(pixels: ArrayView3<'a, f32>) -> Result<Self, AcuityError> {
+        Self::with_edges(pixels, PyramidEdges::Clamp)
+    }
+
+    /// Build the pyramid of `pixels` with the border rule `edges` ([`PyramidEdges::Pcond`]
+    /// to reproduce `pcond`).
+    ///
+    /// # Errors
+    /// [`AcuityError::InvalidShape`] for an empty picture or one without three channels.
+    pub fn with_edges(
+        pixels: ArrayView3<'a, f32>,
+        edges: PyramidEdges,
+    ) -> Result<Self, AcuityError> {
         let (height, width, channels) = pixels.dim();
         if height == 0 || width == 0 || channels != 3 {
             return Err(AcuityError::InvalidShape { height, width, channels });
         }
-        let coarse = Coarse::new(pixels);
+        let coarse = Coarse::new(pixels, edges);
         let base_copy =
             (!pixels.is_standard_layout()).then(|| pixels.as_standard_layout().into_owned());
         Ok(Pyramid { base: pixels, base_copy, coarse })
@@ -197,7 +277,9 @@ impl<'a> Pyramid<'a> {
 
     /// Bilinear value of level `k` at picture coordinates: pixel (column i, row j) of level 0 is
     /// centred at (x, y) = (i, j), so level k's pixel centres sit at (x + ½)·Wk/W0 − ½. Edge
-    /// pixels extend outward (clamped coordinates), never extrapolated.
+    /// pixels extend outward (clamped coordinates), never extrapolated; under
+    /// [`PyramidEdges::Pcond`] the coarser levels are read as that rule says (level 0 is the
+    /// same in both at pixel centres, the only places `pcond` reads it).
     #[inline]
     fn bilinear(&self, k: usize, x: f64, y: f64) -> [f64; 3] {
         if k.min(self.coarse.levels.len()) > 0 {
@@ -206,7 +288,7 @@ impl<'a> Pyramid<'a> {
         let lv = self.base_copy.as_ref().map_or(self.base.view(), |a| a.view());
         let (h, w, _) = lv.dim();
         // Standard layout: `base_copy` exists whenever the picture's own layout is not.
-        bilinear_in(lv.to_slice().unwrap_or(&[]), w, h, (1.0, 1.0), x, y)
+        Level { data: lv.to_slice().unwrap_or(&[]), w, h, scale: (1.0, 1.0) }.bilinear(x, y)
     }
 
     /// Trilinear sample: bilinear at picture coordinates (x, y) (column, row of level 0, pixel
@@ -228,32 +310,64 @@ impl<'a> Pyramid<'a> {
     }
 }
 
-/// Bilinear value of a level stored row-major in `data` (`w`×`h`×3), `scale` its size over the
-/// picture's, at picture coordinates (x, y).
-#[inline]
-fn bilinear_in(data: &[f32], w: usize, h: usize, scale: (f64, f64), x: f64, y: f64) -> [f64; 3] {
-    let (sx, sy) = scale;
-    let (i0, i1, fx) = axis_pos(x, sx, w);
-    let (j0, j1, fy) = axis_pos(y, sy, h);
-    let (r0, r1) = (j0 * w * 3, j1 * w * 3);
-    let (a, b, c, d) = (r0 + i0 * 3, r0 + i1 * 3, r1 + i0 * 3, r1 + i1 * 3);
-    let (Some(pa), Some(pb), Some(pc), Some(pd)) =
-        (data.get(a..a + 3), data.get(b..b + 3), data.get(c..c + 3), data.get(d..d + 3))
-    else {
-        return [0.0; 3];
-    };
-    let mut out = [0.0f64; 3];
-    for (ch, o) in out.iter_mut().enumerate() {
-        let top = (1.0 - fx) * finite_or_zero(pa[ch]) + fx * finite_or_zero(pb[ch]);
-        let bot = (1.0 - fx) * finite_or_zero(pc[ch]) + fx * finite_or_zero(pd[ch]);
-        *o = (1.0 - fy) * top + fy * bot;
+/// One level as sampling reads it: row-major `w`×`h`×3 `data`, and `scale` the factor from
+/// picture coordinates to the level's on each axis.
+struct Level<'d> {
+    data: &'d [f32],
+    w: usize,
+    h: usize,
+    scale: (f64, f64),
+}
+
+impl Level<'_> {
+    /// The bilinear mix of the four samples (`i0`, `j0`)–(`i1`, `j1`) with weights `fx`, `fy`
+    /// of the second ones (any real: outside [0, 1] it extrapolates).
+    #[inline]
+    fn mix(
+        &self,
+        (i0, i1, fx): (usize, usize, f64),
+        (j0, j1, fy): (usize, usize, f64),
+    ) -> [f64; 3] {
+        let w = self.w;
+        let (r0, r1) = (j0 * w * 3, j1 * w * 3);
+        let (a, b, c, d) = (r0 + i0 * 3, r0 + i1 * 3, r1 + i0 * 3, r1 + i1 * 3);
+        let data = self.data;
+        let (Some(pa), Some(pb), Some(pc), Some(pd)) =
+            (data.get(a..a + 3), data.get(b..b + 3), data.get(c..c + 3), data.get(d..d + 3))
+        else {
+            return [0.0; 3];
+        };
+        let mut out = [0.0f64; 3];
+        for (ch, o) in out.iter_mut().enumerate() {
+            let top = (1.0 - fx) * finite_or_zero(pa[ch]) + fx * finite_or_zero(pb[ch]);
+            let bot = (1.0 - fx) * finite_or_zero(pc[ch]) + fx * finite_or_zero(pd[ch]);
+            *o = (1.0 - fy) * top + fy * bot;
+        }
+        out
     }
-    out
+
+    /// Bilinear value at picture coordinates (x, y), clamped to the outermost sample centres
+    /// ([`PyramidEdges::Clamp`]).
+    #[inline]
+    fn bilinear(&self, x: f64, y: f64) -> [f64; 3] {
+        self.mix(axis_pos(x, self.scale.0, self.w), axis_pos(y, self.scale.1, self.h))
+    }
+
+    /// `pcond`'s `ascanval` at picture coordinates (x, y), held to the picture of `size`
+    /// (columns, rows): extrapolated beyond the outer sample centres, then raised to 0.
+    #[inline]
+    fn pcond(&self, x: f64, y: f64, size: (usize, usize)) -> [f64; 3] {
+        let gx = axis_pos_pcond(x, self.scale.0, self.w, size.0);
+        let gy = axis_pos_pcond(y, self.scale.1, self.h, size.1);
+        // Finite input extrapolated up to 2½ samples out stays within a few times its range;
+        // the upper bound keeps the f32 result finite even for values near f32::MAX.
+        self.mix(gx, gy).map(|v| v.clamp(0.0, f64::from(f32::MAX)))
+    }
 }
 
 /// Position on one axis of a level with `n` samples, `scale` = n over the picture's pixels on
 /// that axis, for picture coordinate `p`: the two neighbouring sample indices and the weight of
-/// the second.
+/// the second, clamped to the outermost samples.
 #[inline]
 fn axis_pos(p: f64, scale: f64, n: usize) -> (usize, usize, f64) {
     let p = if p.is_nan() { 0.0 } else { p };
@@ -261,4 +375,20 @@ fn axis_pos(p: f64, scale: f64, n: usize) -> (usize, usize, f64) {
     let i0 = floor_index(u).min(n - 1);
     let i1 = (i0 + 1).min(n - 1);
     (i0, i1, u - i0 as f64)
+}
+
+/// `pcond`'s position on one axis (`ascanval`): picture coordinate `p` (held to the `n0`
+/// pixels of the picture, NaN → 0) at `scale` = 2⁻ᵏ of a level with `n` samples gives
+/// u = (p + ½)·2⁻ᵏ − ½; the pair of samples from ⌊u⌋ held to [0, n − 2], and u's offset from
+/// the first, free to leave [0, 1]. A level with one sample gives it alone.
+#[inline]
+fn axis_pos_pcond(p: f64, scale: f64, n: usize, n0: usize) -> (usize, usize, f64) {
+    let p = if p.is_nan() { 0.0 } else { p.clamp(0.0, n0.saturating_sub(1) as f64) };
+    if n < 2 {
+        return (0, 0, 0.0);
+    }
+    let u = (p + 0.5) * scale - 0.5;
+    // u ≥ −½ here, and `floor_index` gives 0 below 0: C's truncation toward zero, as pcond.
+    let i0 = floor_index(u).min(n - 2);
+    (i0, i0 + 1, u - i0 as f64)
 }

@@ -2,7 +2,7 @@
 //! sampling at the borders.
 
 use ndarray::Array3;
-use vismatch_acuity::{AcuityError, Pyramid};
+use vismatch_acuity::{AcuityError, Pyramid, PyramidEdges};
 
 fn mean(a: ndarray::ArrayView3<f32>, c: usize) -> f64 {
     let (h, w, _) = a.dim();
@@ -116,4 +116,101 @@ fn non_finite_pixels_do_not_spread() {
         assert!(pyr.level(k).iter().all(|v| v.is_finite()), "level {k} finite");
     }
     assert!(pyr.sample(1.0, 1.0, 0.5).iter().all(|v| v.is_finite()), "blend finite");
+}
+
+/// A one-row picture of the given values, the same in all three channels.
+fn row(values: &[f32]) -> Array3<f32> {
+    Array3::from_shape_fn((1, values.len(), 3), |(_, x, _)| values[x])
+}
+
+#[test]
+fn pcond_levels_drop_the_odd_last_row_and_column() {
+    // 3×5 → 1×2: each sample the plain 2×2 mean of rows 0-1 and columns 0-1 or 2-3; row 2
+    // and column 4 take no part (pcond's `getascan`).
+    let base = Array3::from_shape_fn((3, 5, 3), |(y, x, c)| (10 * y + x + c) as f32);
+    let mut changed = base.clone();
+    for x in 0..5 {
+        changed[[2, x, 0]] = 1e6;
+    }
+    for y in 0..3 {
+        changed[[y, 4, 1]] = -5.0;
+    }
+    for p in [&base, &changed] {
+        let pyr = Pyramid::with_edges(p.view(), PyramidEdges::Pcond).expect("valid");
+        assert_eq!(pyr.levels(), 3, "the same number of levels as the default pyramid");
+        let l1 = pyr.level(1);
+        assert_eq!(l1.dim(), (1, 2, 3), "⌊3/2⌋ × ⌊5/2⌋");
+        // (0 + 1 + 10 + 11)/4 = 5.5 and (2 + 3 + 12 + 13)/4 = 7.5, plus the channel.
+        for c in 0..3 {
+            assert_eq!(l1[[0, 0, c]], 5.5 + c as f32, "sample 0, channel {c}");
+            assert_eq!(l1[[0, 1, c]], 7.5 + c as f32, "sample 1, channel {c}");
+        }
+        // 1×2 → 1×1: the mean of the two; a single row is kept as it is.
+        assert_eq!(pyr.level(2)[[0, 0, 0]], 6.5, "level 2");
+    }
+    // The default pyramid weighs every pixel: the changed row moves its level 1.
+    let d = Pyramid::new(changed.view()).expect("valid");
+    assert!(d.level(1)[[0, 0, 0]] > 1e4, "default level 1 counts row 2");
+}
+
+#[test]
+fn pcond_sampling_extrapolates_near_the_borders_and_clamps_at_zero() {
+    // 1×7: level 1 is [2, 3.5, 6] centred on pixels 0.5, 2.5, 4.5 (pixel 6 dropped), level 2
+    // is [2.75] alone.
+    let p = row(&[1.0, 3.0, 5.0, 2.0, 8.0, 4.0, 100.0]);
+    let pyr = Pyramid::with_edges(p.view(), PyramidEdges::Pcond).expect("valid");
+    let at = |x: f64, level: f64| pyr.sample(x, 0.0, level)[0];
+    // Pixel x reads level 1 at u = (x + ½)/2 − ½ between samples ⌊u⌋ (held to 0..=1) and the
+    // next, with the weight u − ⌊u⌋ left free (`ascanval`).
+    let cases = [
+        (0.0, 2.0 - 0.25 * 1.5), // u = −¼: before the first centre, extrapolated
+        (1.0, 2.0 + 0.25 * 1.5), // u = ¼: inside
+        (3.0, 3.5 + 0.25 * 2.5), // u = 1¼
+        (5.0, 3.5 + 1.25 * 2.5), // u = 2¼: past the last centre, extrapolated
+        (6.0, 3.5 + 1.75 * 2.5), // u = 2¾: the dropped pixel, 1¼ samples out
+    ];
+    for (x, want) in cases {
+        let got = at(x, 1.0);
+        assert!((f64::from(got) - want).abs() < 1e-6, "pixel {x}: {got}, want {want}");
+    }
+    // A single sample holds along its axis; coordinates are held to the picture.
+    assert_eq!(at(0.0, 2.0), 2.75, "level 2 at the left");
+    assert_eq!(at(6.0, 2.0), 2.75, "level 2 at the right");
+    assert_eq!(at(-40.0, 1.0), at(0.0, 1.0), "held to the first pixel");
+    assert_eq!(at(f64::NAN, 1.0), at(0.0, 1.0), "NaN → 0");
+    // Between levels: the linear blend of the two levels' values.
+    let blend = at(6.0, 1.5);
+    assert!((f64::from(blend) - 0.5 * (7.875 + 2.75)).abs() < 1e-6, "blend {blend}");
+    // The default pyramid clamps: pixel 0 reads the first sample (its mean of 1, 3, ⅓·5).
+    let d = Pyramid::new(p.view()).expect("valid");
+    assert!((d.sample(0.0, 0.0, 1.0)[0] - d.level(1)[[0, 0, 0]]).abs() < 1e-6, "clamped");
+
+    // [9, 7, 1, 1]: level 1 is [8, 1]; pixel 3 (u = 1¼) extrapolates to 8 − 1¼·7 < 0, which
+    // pcond raises to 0, and pixel 0 (u = −¼) to 8 + ¼·7.
+    let p = row(&[9.0, 7.0, 1.0, 1.0]);
+    let pyr = Pyramid::with_edges(p.view(), PyramidEdges::Pcond).expect("valid");
+    assert_eq!(pyr.sample(3.0, 0.0, 1.0), [0.0; 3], "negative extrapolation raised to 0");
+    assert_eq!(pyr.sample(0.0, 0.0, 1.0)[1], 9.75, "above the edge pixel's own level");
+}
+
+#[test]
+fn pcond_sampling_extrapolates_in_both_directions() {
+    // A plane a + b·x + c·y is reproduced exactly by extrapolated bilinear interpolation of
+    // its 2×2 means wherever the level has two samples a side; the default pyramid clamps.
+    let (h, w) = (13, 11);
+    let plane = |x: f64, y: f64| 50.0 + 2.0 * x + 3.0 * y;
+    let p = Array3::from_shape_fn((h, w, 3), |(y, x, _)| {
+        vismatch_core::cast::to_f32(plane(x as f64, y as f64))
+    });
+    let pyr = Pyramid::with_edges(p.view(), PyramidEdges::Pcond).expect("valid");
+    let clamped = Pyramid::new(p.view()).expect("valid");
+    for (y, x) in [(0, 0), (12, 10), (0, 10), (12, 0), (6, 5)] {
+        for level in [1.0, 2.0] {
+            let got = f64::from(pyr.sample(x as f64, y as f64, level)[0]);
+            let want = plane(x as f64, y as f64);
+            assert!((got - want).abs() < 1e-4, "({x}, {y}) level {level}: {got} vs {want}");
+        }
+    }
+    let corner = f64::from(clamped.sample(0.0, 0.0, 2.0)[0]);
+    assert!(corner > plane(0.0, 0.0) + 1.0, "the default pyramid holds the first sample");
 }

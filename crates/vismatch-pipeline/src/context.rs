@@ -122,7 +122,15 @@ impl EffectContext<'_> {
                 AcuityFilter::ExactGaussian,
             )?)
         } else {
-            Blur::MipMap(AcuityBlur::new(pixels.view(), la, ppd, fw, fh, rule)?)
+            Blur::MipMap(AcuityBlur::with_edges(
+                pixels.view(),
+                la,
+                ppd,
+                fw,
+                fh,
+                rule,
+                self.rules.acuity_edges,
+            )?)
         })
     }
 

@@ -171,7 +171,7 @@ mod tests {
     use crate::display::Mat3;
     use crate::plan::{output_space, Target};
     use ndarray::Axis;
-    use vismatch_acuity::LevelRule;
+    use vismatch_acuity::{LevelRule, PyramidEdges};
     use vismatch_color::Mesopic;
     use vismatch_glare::{VeilEdges, VeilParams};
     use vismatch_histogram::LinearOperator;
@@ -243,9 +243,10 @@ mod tests {
         let (m, clip) = (output.matrix, output.clip);
         let to_xyz = display::rgb_to_xyz(Primaries::RADIANCE).unwrap();
         let mesopic = Mesopic::paper();
-        for (edges, rule) in
-            [(VeilEdges::Clamp, LevelRule::Paper), (VeilEdges::Extrapolate, LevelRule::Pcond)]
-        {
+        for (edges, rule, pyramid) in [
+            (VeilEdges::Clamp, LevelRule::Paper, PyramidEdges::Clamp),
+            (VeilEdges::Extrapolate, LevelRule::Pcond, PyramidEdges::Pcond),
+        ] {
             for (with_veil, with_blur, with_color) in [
                 (true, false, false),
                 (true, true, true),
@@ -261,9 +262,11 @@ mod tests {
                 // The fused pass takes the blur made from the veiled picture.
                 let veiled = want.clone();
                 if with_blur {
-                    want =
-                        vismatch_acuity::blur_to_acuity_with(want.view(), &la, &ppd, fw, fh, rule)
-                            .unwrap();
+                    let b = AcuityBlur::with_edges(want.view(), &la, &ppd, fw, fh, rule, pyramid)
+                        .unwrap();
+                    let mut blurred = want.clone();
+                    b.apply_in_place(&mut blurred);
+                    want = blurred;
                 }
                 if with_color {
                     vismatch_color::apply_mesopic(
@@ -280,7 +283,8 @@ mod tests {
 
                 // The veil is written first, by its own pass, as the pipeline does.
                 let mut got = veiled.clone();
-                let blur = AcuityBlur::new(veiled.view(), &la, &ppd, fw, fh, rule).unwrap();
+                let blur = AcuityBlur::with_edges(veiled.view(), &la, &ppd, fw, fh, rule, pyramid)
+                    .unwrap();
                 let color =
                     MesopicPass::new(coef, &to_xyz, Some((&la, fw, fh)), &mesopic, w, h).unwrap();
                 let pending = Pending {

@@ -10,7 +10,7 @@ use crate::config::{
     PCOND_VEIL_OPENING,
 };
 use crate::fovea::{FoveaFilter, FoveaRule};
-use vismatch_acuity::LevelRule;
+use vismatch_acuity::{LevelRule, PyramidEdges};
 use vismatch_color::{Mesopic, ScotopicModel};
 use vismatch_glare::{CieGlare, VeilEdges, VeilParams, VeilSum, VeilWeight};
 use vismatch_histogram::{FinalCumulative, FinalStep, HistogramSpec, StopRule};
@@ -73,6 +73,8 @@ pub struct Rules {
     pub veil_edges: VeilEdges,
     /// Which mip-map level each acuity is read from (eq 15).
     pub acuity_levels: LevelRule,
+    /// How the acuity mip-map is built and read at the picture's borders.
+    pub acuity_edges: PyramidEdges,
     /// The mesopic ramp for RGB pictures (eq 13).
     pub mesopic_rgb: Mesopic,
     /// The mesopic ramp for XYZ pictures.
@@ -146,6 +148,7 @@ impl Rules {
                 veil_sum: veil_sum(VeilSum::Tree { opening: DEFAULT_VEIL_OPENING }),
                 veil_edges: VeilEdges::Clamp,
                 acuity_levels: LevelRule::Paper,
+                acuity_edges: PyramidEdges::Clamp,
                 mesopic_rgb: Mesopic::paper(),
                 mesopic_xyz: Mesopic::paper(),
                 top_mesopic: vismatch_color::TOP_MESOPIC,
@@ -175,6 +178,8 @@ impl Rules {
                 // pcond's `addveil` extrapolates beyond the outer samples.
                 veil_edges: VeilEdges::Extrapolate,
                 acuity_levels: LevelRule::Pcond,
+                // pcond's `getascan` drops odd rows and columns, `ascanval` extrapolates.
+                acuity_edges: PyramidEdges::Pcond,
                 mesopic_rgb: Mesopic::pcond(),
                 mesopic_xyz: Mesopic { scotopic: ScotopicModel::XyzPcond, ..Mesopic::pcond() },
                 top_mesopic: vismatch_color::PCOND_TOP_MESOPIC,
