@@ -17,11 +17,6 @@ pub(crate) const LUMINANCE_FLOOR: f64 = 1.0 / 255.0;
 /// figures: below, a channel a few steps of the shared exponent small moves u'v' visibly.
 pub(crate) const CHROMA_FLOOR: f64 = 0.01;
 
-/// Width of the border band left out of [`Measured::rad_max_inner`], pixels: where pcond
-/// extrapolates its acuity pyramid (`ascanval` lets the interpolation weights leave [0, 1]
-/// within half a coarse cell of the edge; 16 px covers its levels up to 2⁵ here).
-pub(crate) const BORDER_BAND: usize = 16;
-
 /// What one case measured.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Measured {
@@ -40,8 +35,6 @@ pub(crate) struct Measured {
     /// RADIANCE's radcompare measure over every colour value: RMS and max.
     pub(crate) rad_rms: f64,
     pub(crate) rad_max: f64,
-    /// radcompare's max over the pixels at least [`BORDER_BAND`] from every edge.
-    pub(crate) rad_max_inner: f64,
     /// Δu'v' (CIE 1976) between the two pictures' colours: p99 and max.
     pub(crate) duv_p99: f64,
     pub(crate) duv_max: f64,
@@ -195,16 +188,10 @@ pub(crate) fn pictures(a: &Path, b: &Path, m: &mut Measured) -> Result<(), Strin
     }
     let to_xyz = rgb_to_xyz(Primaries::RADIANCE).map_err(|e| e.to_string())?;
     let (mut dlog, mut duv) = (Vec::new(), Vec::new());
-    let (mut sum2, mut count, mut rad_max, mut rad_inner) = (0.0f64, 0usize, 0.0f64, 0.0f64);
-    let (h, w, _) = pa.pixels.dim();
+    let (mut sum2, mut count, mut rad_max) = (0.0f64, 0usize, 0.0f64);
     let lanes =
         pa.pixels.lanes(ndarray::Axis(2)).into_iter().zip(pb.pixels.lanes(ndarray::Axis(2)));
-    for (k, (ca, cb)) in lanes.enumerate() {
-        let (row, col) = (k / w, k % w);
-        let inner = row >= BORDER_BAND
-            && col >= BORDER_BAND
-            && row + BORDER_BAND < h
-            && col + BORDER_BAND < w;
+    for (ca, cb) in lanes {
         let ca = [ca[0], ca[1], ca[2]].map(f64::from);
         let cb = [cb[0], cb[1], cb[2]].map(f64::from);
         for (x, y) in ca.iter().zip(&cb) {
@@ -212,9 +199,6 @@ pub(crate) fn pictures(a: &Path, b: &Path, m: &mut Measured) -> Result<(), Strin
             sum2 += r * r;
             count += 1;
             rad_max = rad_max.max(r);
-            if inner {
-                rad_inner = rad_inner.max(r);
-            }
         }
         let lum = |c: [f64; 3]| (0..3).map(|i| f64::from(RADIANCE_BRIGHT[i]) * c[i]).sum::<f64>();
         let (la, lb) = (lum(ca), lum(cb));
@@ -235,7 +219,6 @@ pub(crate) fn pictures(a: &Path, b: &Path, m: &mut Measured) -> Result<(), Strin
     m.dlog_max = dlog.last().copied().unwrap_or(0.0);
     m.rad_rms = if count > 0 { (sum2 / count as f64).sqrt() } else { 0.0 };
     m.rad_max = rad_max;
-    m.rad_max_inner = rad_inner;
     m.duv_p99 = quantile(&duv, 990);
     m.duv_max = duv.last().copied().unwrap_or(0.0);
     Ok(())

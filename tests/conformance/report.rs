@@ -26,7 +26,7 @@ pub(crate) fn conformance_table(rows: &[Row]) -> String {
     let mut rows: Vec<&Row> = rows.iter().collect();
     rows.sort_by(|a, b| (&a.scene, &a.opts).cmp(&(&b.scene, &b.opts)));
     let mut t = String::from(
-        "| scene | options | map pts | map max Δlog10 | px | p50 / p99 / max Δlog10 | radcompare RMS / max / max inside | Δu'v' p99 / max | headers | tolerance | result |\n\
+        "| scene | options | map pts | map max Δlog10 | px | p50 / p99 / max Δlog10 | radcompare RMS / max | Δu'v' p99 / max | headers | tolerance | result |\n\
          |---|---|---:|---:|---:|---:|---:|---:|---|---|---|\n",
     );
     for r in rows {
@@ -35,18 +35,17 @@ pub(crate) fn conformance_table(rows: &[Row]) -> String {
             "default".to_string()
         } else {
             format!(
-                "map {} · p99 {} · rc {} / {} inside{} · Δu'v' {} — {}",
+                "map {} · p99 {} · rc {} / {} · Δu'v' {} — {}",
                 r.tol.map_max,
                 r.tol.dlog_p99,
                 r.tol.rad_rms,
                 r.tol.rad_max,
-                r.tol.rad_max_border.map_or(String::new(), |b| format!(", {b} overall")),
                 r.tol.duv_max,
                 r.tol.why
             )
         };
         t.push_str(&format!(
-            "| {} | {} | {}{} | {:.4} | {} | {:.4} / {:.4} / {:.4} | {:.4} / {:.3} / {:.3} | {:.4} / {:.4} | {} | {} | {} |\n",
+            "| {} | {} | {}{} | {:.4} | {} | {:.4} / {:.4} / {:.4} | {:.4} / {:.3} | {:.4} / {:.4} | {} | {} | {} |\n",
             r.scene,
             opts_cell(&r.opts),
             m.map_points,
@@ -58,7 +57,6 @@ pub(crate) fn conformance_table(rows: &[Row]) -> String {
             m.dlog_max,
             m.rad_rms,
             m.rad_max,
-            m.rad_max_inner,
             m.duv_p99,
             m.duv_max,
             if m.header_diffs.is_empty() { "same".into() } else { m.header_diffs.join("; ") },

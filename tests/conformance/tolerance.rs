@@ -20,9 +20,6 @@ pub(crate) struct Tolerance {
     /// radcompare's RMS and max.
     pub(crate) rad_rms: f64,
     pub(crate) rad_max: f64,
-    /// When set, `rad_max` holds away from the border ([`crate::measure::BORDER_BAND`])
-    /// and this bounds the whole picture.
-    pub(crate) rad_max_border: Option<f64>,
     /// Max Δu'v'.
     pub(crate) duv_max: f64,
     /// Why this case has its own bounds (empty for the default).
@@ -39,35 +36,15 @@ pub(crate) const DEFAULT: Tolerance = Tolerance {
     dlog_p99: 5e-3,
     rad_rms: 0.03,
     rad_max: 0.2,
-    rad_max_border: None,
     duv_max: 0.01,
     why: "",
 };
 
-/// pcond's acuity pyramid (`ascanval`) differs from vismatch's at the picture's edges: it
-/// drops an odd last row or column at each level and extrapolates the bilinear interpolation
-/// within half a pyramid cell of the edge, where vismatch clamps (vismatch's pcond mode does
-/// reproduce pcond's veil extrapolation, `addveil`). Measured: every radcompare value above
-/// 0.2 lies within [`crate::measure::BORDER_BAND`] pixels of an edge (the max inside is
-/// ≤ 0.071 in every case); the overall max reaches 0.34 (office-dim4 `-h`) to 1.96 (a street
-/// lamp at the top edge of tiny-sources, `-a`).
-const EDGE: Tolerance = Tolerance { rad_max_border: Some(2.0), ..DEFAULT };
-
-/// Cases with their own bounds: (scene, options, tolerance).
-pub(crate) const EXCEPTIONS: &[(&str, &str, Tolerance)] = &[
-    ("office-dim4", "-h", Tolerance { why: "acuity pyramid extrapolated at the edges by pcond (-h includes -a in this scotopic scene); measured overall max 0.344", ..EDGE }),
-    ("office-dim4", "-a", Tolerance { why: "acuity pyramid extrapolated at the edges by pcond; measured overall max 0.910", ..EDGE }),
-    ("panel", "-a", Tolerance { why: "acuity pyramid extrapolated at the edges by pcond; measured overall max 0.589", ..EDGE }),
-    (
-        "tiny-sources",
-        "-a",
-        Tolerance {
-            duv_max: 0.04,
-            why: "acuity pyramid extrapolated at the edges by pcond around two street lamps on the top edge; measured overall max 1.957, Δu'v' 0.032",
-            ..EDGE
-        },
-    ),
-];
+/// Cases with their own bounds: (scene, options, tolerance). None at present: every case meets
+/// the default over the whole picture since vismatch's pcond mode builds and reads the acuity
+/// pyramid as pcond does up to the borders (`PyramidEdges::Pcond`; before, pcond -a on
+/// office-dim4, panel and tiny-sources differed by up to 1.96 within 16 pixels of an edge).
+pub(crate) const EXCEPTIONS: &[(&str, &str, Tolerance)] = &[];
 
 /// The bounds for a scene and option set.
 pub(crate) fn for_case(scene: &str, opts: &str) -> Tolerance {
@@ -86,13 +63,7 @@ impl Tolerance {
         over("mapping max Δlog10", m.map_max, self.map_max);
         over("picture p99 Δlog10", m.dlog_p99, self.dlog_p99);
         over("radcompare RMS", m.rad_rms, self.rad_rms);
-        match self.rad_max_border {
-            None => over("radcompare max", m.rad_max, self.rad_max),
-            Some(whole) => {
-                over("radcompare max away from the border", m.rad_max_inner, self.rad_max);
-                over("radcompare max", m.rad_max, whole);
-            }
-        }
+        over("radcompare max", m.rad_max, self.rad_max);
         over("max Δu'v'", m.duv_max, self.duv_max);
         if m.map_points < 10 {
             out.push(format!("only {} mapping points compared", m.map_points));
