@@ -152,23 +152,25 @@ pub(crate) fn predict_veil(
     let lv: Vec<f64> = veil.light.iter().map(|&c| lum(c)).collect();
     // The exact sum needs no `low`: only an estimate's spread leaves the decision to it.
     let bounded = spread > 0.0;
-    // Each cell's pixels take veil interpolated from its own and its neighbours' centres.
-    let around = |v: &[f64], k: usize, pick: fn(f64, f64) -> f64, init: f64| -> f64 {
+    // Each cell's pixels take veil and direct share interpolated, with the same weights, from
+    // its own and its neighbours' centres: a pixel of luminance l adapts to a convex
+    // combination of the neighbours' d_j·l + Lv_j, so their least and greatest bound it.
+    let neighbours = |k: usize| {
         let (x, y) = (k % fw, k / fw);
-        let mut a = init;
-        for yy in y.saturating_sub(1)..=(y + 1).min(fh - 1) {
-            for xx in x.saturating_sub(1)..=(x + 1).min(fw - 1) {
-                a = pick(a, v[yy * fw + xx]);
-            }
-        }
-        a
+        (y.saturating_sub(1)..=(y + 1).min(fh - 1)).flat_map(move |yy| {
+            (x.saturating_sub(1)..=(x + 1).min(fw - 1)).map(move |xx| yy * fw + xx)
+        })
+    };
+    let bounds = |k: usize, l: f64| -> (f64, f64) {
+        neighbours(k).fold((f64::INFINITY, 0.0f64), |(lo, hi), j| {
+            let d = veil.direct[j] * l;
+            (lo.min(d + lv[j] * (1.0 - spread)), hi.max(d + lv[j] * (1.0 + spread)))
+        })
     };
     // Per cell: (high, low, luminance and display value where high is largest).
     let per_cell: Vec<(f64, f64, f64)> = (0..fw * fh)
         .into_par_iter()
         .map(|k| {
-            let lv_lo = around(&lv, k, f64::min, f64::INFINITY) * (1.0 - spread);
-            let lv_hi = around(&lv, k, f64::max, 0.0) * (1.0 + spread);
             let own = [lv[k] * (1.0 - spread), lv[k] * (1.0 + spread)];
             let (mut high, mut low, mut at) = (0.0f64, 0.0f64, 0.0f64);
             let (l0, l1) = (stats.min[k], stats.max[k]);
@@ -191,8 +193,13 @@ pub(crate) fn predict_veil(
                 // and an exponential; the channel's saturation only scales the result).
                 let off = curves.display_of(curves.off, l);
                 let on_at = |v: f64| curves.display_of(curves.on, direct * l + v);
-                let on_lo = on_at(lv_lo);
-                let on_hi = if lv_hi.to_bits() == lv_lo.to_bits() { on_lo } else { on_at(lv_hi) };
+                let (la_lo, la_hi) = bounds(k, l);
+                let on_lo = curves.display_of(curves.on, la_lo);
+                let on_hi = if la_hi.to_bits() == la_lo.to_bits() {
+                    on_lo
+                } else {
+                    curves.display_of(curves.on, la_hi)
+                };
                 let (on, own) = ([on_lo, on_hi], bounded.then(|| own.map(on_at)));
                 let sat_k = stats.sat[k];
                 for sat in [1.0, sat_k].into_iter().take(if sat_k > 1.001 { 2 } else { 1 }) {
