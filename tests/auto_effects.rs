@@ -9,12 +9,9 @@
 //!
 //! The synthetic scenes are in absolute cd/m²: some sit just under a threshold, some are ones
 //! pcond's `check2do` rules get wrong (checked against `--compat pcond`, which decides by
-//! them). Their expected decisions were set under the published algorithm
-//! (`--ceiling-rule paper --veil-norm eq9`: several of them fit the display, where Ward's
-//! factor and the default JND curve show a dark corner differently, and the ramps sit just
-//! under the veil's threshold with eq 9's normalisation, which the default's centre
-//! normalisation moves: on the 170° ramp from 0.89 to 3.3 code values), so those are asserted
-//! under it; the
+//! them). Their expected decisions were set under the published mapping
+//! (`--ceiling-rule paper`: several of them fit the display, where Ward's factor and the
+//! default JND curve show a dark corner differently), so those are asserted under it; the
 //! contract itself is checked under the default rule as well. The rendered RADIANCE scenes of `tests/scenes` are checked too when
 //! `tests/scenes/render.sh` can provide them.
 
@@ -134,8 +131,8 @@ fn check(scene: Scene, expect: &Expect) {
     check_scene(d.path(), &input, scene.name, &Expect::default(), &[]);
 }
 
-/// The algorithm the synthetic scenes' expected decisions were set under (module docs).
-const PAPER_RULE: [&str; 4] = ["--ceiling-rule", "paper", "--veil-norm", "eq9"];
+/// The mapping the synthetic scenes' expected decisions were set under (module docs).
+const PAPER_RULE: [&str; 2] = ["--ceiling-rule", "paper"];
 
 #[test]
 fn r5_veil_needed_under_pcond_range_and_grey_mesopic_scene() {

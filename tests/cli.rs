@@ -149,6 +149,29 @@ fn bad_arguments_exit_1_with_one_line() {
     assert!(!out.exists(), "nothing written");
 }
 
+/// Every way clap refuses a command line keeps its facts when folded to one line (issue 19):
+/// what is missing, which argument is unknown, which value is bad and what it may be.
+#[test]
+fn argument_errors_name_what_is_wrong_on_one_line() {
+    let cases: [(&[&str], &str); 6] = [
+        (&["-o", "x.png"], "the following required arguments were not provided: <INPUTS>..."),
+        (&["in.hdr"], "no output: give -o OUTPUT or --out-dir DIR"),
+        (&["in.hdr", "-o", "x.png", "--bogus"], "unexpected argument '--bogus' found"),
+        (
+            &["in.hdr", "-o", "x.png", "--veil", "maybe"],
+            "invalid value 'maybe' for '--veil <VEIL>' [possible values: auto, on, off]",
+        ),
+        (&["in.hdr", "-o", "x.png", "--fov"], "a value is required for '--fov <H[xV]>'"),
+        (&["pcond", "-q", "x.hdr"], "pcond: unknown option -q; usage: vismatch pcond"),
+    ];
+    for (args, want) in cases {
+        let a = vismatch().args(args).assert().code(1);
+        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        assert_eq!(err.lines().count(), 1, "{args:?}: one line: {err}");
+        assert!(err.starts_with(&format!("vismatch: error: {want}")), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn display_range_message_names_value_and_range() {
     let d = tempfile::tempdir().unwrap();
