@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Build one fuzz target with libFuzzer's coverage instrumentation and run it for a bounded time:
-#   fuzz/run.sh radiance|pfm|pipeline SECONDS [extra libFuzzer options]
+#   fuzz/run.sh radiance|pfm|pipeline SECONDS [extra libFuzzer options, e.g. -runs=10000000]
+# Inputs are at most 4096 bytes (-max_len; later options override it): the seeds include a
+# 587 KB picture, and libFuzzer would otherwise mutate inputs of that size, each a large decode.
+# A run that stops itself prints its totals (-print_final_stats=1).
 # Works on stable (the sanitizer-coverage flags are stable rustc options); cargo-fuzz with
 # nightly (`cargo +nightly fuzz run TARGET -- -max_total_time=SECONDS`) is the usual way.
 set -euo pipefail
@@ -21,4 +24,5 @@ case "$target" in
 	radiance) find ../tests/data -name '*.hdr' -exec cp -n {} "$corpus/" \; ;;
 	pfm) find ../tests/data -name '*.pfm' -exec cp -n {} "$corpus/" \; ;;
 esac
-exec "target/$triple/release/$target" -max_total_time="$seconds" -artifact_prefix="artifacts/$target/" "$@" "$corpus"
+exec "target/$triple/release/$target" -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 \
+	-artifact_prefix="artifacts/$target/" "$@" "$corpus"

@@ -3,10 +3,10 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use vismatch_fuzz::{check_error, FUZZ_LIMITS};
+use vismatch_fuzz::{check_error, single_thread, FUZZ_LIMITS};
 use vismatch_io::{read_pfm, write_pfm};
 
-fuzz_target!(|data: &[u8]| {
+fuzz_target!(init: single_thread(), |data: &[u8]| {
     match read_pfm(data, &FUZZ_LIMITS) {
         Ok(pic) => {
             let mut bytes = Vec::new();

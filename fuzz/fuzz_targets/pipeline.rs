@@ -5,9 +5,9 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use vismatch_fuzz::{decode_case, run_case};
+use vismatch_fuzz::{decode_case, run_case, single_thread};
 
-fuzz_target!(|data: &[u8]| {
+fuzz_target!(init: single_thread(), |data: &[u8]| {
     if let Some(case) = decode_case(data) {
         run_case(case);
     }

@@ -4,10 +4,10 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use vismatch_fuzz::{check_error, FUZZ_LIMITS};
+use vismatch_fuzz::{check_error, single_thread, FUZZ_LIMITS};
 use vismatch_io::read_radiance;
 
-fuzz_target!(|data: &[u8]| {
+fuzz_target!(init: single_thread(), |data: &[u8]| {
     match read_radiance(data, &FUZZ_LIMITS) {
         Ok(pic) => {
             let (h, w, c) = pic.pixels.dim();

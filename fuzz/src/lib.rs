@@ -7,8 +7,21 @@ use vismatch_pipeline::{
     run, Compat, Config, Contrast, Effect, PipelineError, Projection, RunOptions, Target,
 };
 
-/// Limits small enough that a fuzzed header cannot make a run slow or large: 2²⁰ pixels, 64 MiB.
-pub const FUZZ_LIMITS: Limits = Limits { max_pixels: 1 << 20, max_alloc_bytes: 64 << 20 };
+/// Limits small enough that a fuzzed header cannot make a run slow or large: 2¹⁵ pixels (one
+/// more than the longest run-length-encoded scanline, so the flat fallback for longer ones is
+/// reachable) and 512 KiB, exactly what the RADIANCE reader needs for a picture at the pixel
+/// limit, so its budget for the encoded data runs out too. With 2²⁰ pixels and 64 MiB a few
+/// bytes of old-style run-length repeats declared a picture that took milliseconds to decode;
+/// the limit logic itself is tested in vismatch-io.
+pub const FUZZ_LIMITS: Limits = Limits { max_pixels: 1 << 15, max_alloc_bytes: 1 << 19 };
+
+/// Makes rayon's global pool the calling thread alone, so the readers' and the operator's
+/// parallel loops run inline on libFuzzer's thread: no hand-off to a worker and back on every
+/// input, and coverage that does not depend on scheduling. Called by each target's `init`.
+pub fn single_thread() {
+    // An error means the pool was already built; it is then used as it is.
+    let _ = rayon::ThreadPoolBuilder::new().num_threads(1).use_current_thread().build_global();
+}
 
 /// A reader's error must be one non-empty line (the CLI prints it after the file name).
 pub fn check_error(e: &IoError) {
