@@ -205,6 +205,8 @@ pub(crate) fn pixel_luminance(px: [f32; 3], c: [f32; 3]) -> f32 {
 /// top 16 bits of their order key, which gives the bucket holding each wanted rank; a second
 /// counts, within those buckets only, by the low 16 bits, which gives the value itself. Two
 /// parallel passes, no copy of the buffer, and exactly the value a sort would put at that rank.
+/// Buffers of fewer than [`SORT_BELOW`] values are sorted instead (a copy of their keys): the
+/// same values, without zeroing and scanning the 2¹⁶-bucket histograms.
 pub fn stats(lum: &[f32]) -> LuminanceStats {
     if lum.is_empty() {
         return LuminanceStats::default();
@@ -234,8 +236,30 @@ fn key_value(k: u32) -> f32 {
 /// Values per rayon task of the counting passes.
 const COUNT_CHUNK: usize = 1 << 20;
 
+/// Below this many values [`select_ranks`] sorts rather than counts. The counting passes zero
+/// and scan 512 KiB histograms (2¹⁶ buckets), two for the first level and two per distinct
+/// wanted bucket for the second, whatever the picture's size: most of a 16×16 picture's run
+/// (the pipeline fuzz target's), where sorting 256 keys costs microseconds.
+const SORT_BELOW: usize = 1 << 14;
+
 /// The values of `lum` at each of `ranks` (each < `lum.len()`) in total order.
 fn select_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
+    if lum.len() < SORT_BELOW {
+        sort_ranks(lum, ranks)
+    } else {
+        count_ranks(lum, ranks)
+    }
+}
+
+/// [`select_ranks`] by sorting a copy of the order keys.
+fn sort_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
+    let mut keys: Vec<u32> = lum.iter().map(|&v| order_key(v)).collect();
+    keys.sort_unstable();
+    ranks.map(|r| key_value(keys[r]))
+}
+
+/// [`select_ranks`] by the two-level radix select.
+fn count_ranks<const K: usize>(lum: &[f32], ranks: [usize; K]) -> [f32; K] {
     const B: usize = 1 << 16;
     fn count(lum: &[f32], pick: impl Fn(u32) -> Option<usize> + Sync, buckets: usize) -> Vec<u64> {
         lum.par_chunks(COUNT_CHUNK)
@@ -485,6 +509,30 @@ mod tests {
         assert_eq!(p[[0, 3, 2]], 0.0, "-inf -> 0");
         assert!(p.iter().all(|v| v.is_finite() && *v >= 0.0), "all repaired");
         assert!(repair(&mut p).is_clean(), "second pass finds nothing");
+    }
+
+    #[test]
+    fn sorting_and_counting_select_the_same_values() {
+        // Special values, duplicates, both signs, across several high buckets, at the sizes
+        // either side of the switch between the two.
+        let mut rng = drand48::DRAND48::seed(19);
+        let special = [0.0, -0.0, f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY];
+        let special = [special.as_slice(), &[f32::MIN_POSITIVE / 3.0, f32::MAX, 1.0, 1.0]].concat();
+        for n in [1, 2, 7, 256, SORT_BELOW - 1, SORT_BELOW] {
+            let lum: Vec<f32> = (0..n)
+                .map(|i| match rng.frand48() {
+                    x if x < 0.1 => special[i % special.len()],
+                    x if x < 0.5 => {
+                        f32::from_bits(u32::try_from(rng.next() & 0xffff_ffff).unwrap_or(0))
+                    }
+                    x => x * 100.0,
+                })
+                .collect();
+            let ranks = [0, n / 20, n / 2, n - 1 - n / 20, n - 1];
+            let (sorted, counted) = (sort_ranks(&lum, ranks), count_ranks(&lum, ranks));
+            assert_eq!(sorted.map(f32::to_bits), counted.map(f32::to_bits), "n = {n}");
+            assert_eq!(select_ranks(&lum, ranks).map(f32::to_bits), sorted.map(f32::to_bits), "n");
+        }
     }
 
     #[test]
