@@ -34,6 +34,13 @@ pub enum IoError {
         /// The configured limit.
         limit: u64,
     },
+    /// A stream (standard input) holds more bytes than
+    /// [`Limits::max_alloc_bytes`](crate::Limits::max_alloc_bytes) allow; reading stopped there.
+    #[error("input larger than the limit of {limit} bytes")]
+    InputTooLarge {
+        /// The configured limit.
+        limit: u64,
+    },
     /// The operating system refused a read or write.
     #[error("{0}")]
     Io(#[from] std::io::Error),

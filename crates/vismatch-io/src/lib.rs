@@ -54,7 +54,7 @@ pub mod transfer;
 mod write;
 
 use std::fs::File;
-use std::io::{BufRead, BufReader};
+use std::io::{BufRead, BufReader, Read, Seek};
 use std::path::Path;
 
 pub use atomic::write_file_atomically;
@@ -62,11 +62,11 @@ pub use error::{IoError, LimitKind};
 pub use ldr::{srgb8_codes, srgb_encode};
 pub use limits::Limits;
 pub use openexr::read_exr;
-pub use options::{OutputFormat, PngCompression, WriteOptions};
+pub use options::{OutputFormat, PngCompression, ReadOptions, WriteOptions};
 pub use pfm::{read_pfm, write_pfm};
 pub use primaries::Primaries;
 pub use radiance::{read_radiance, write_radiance};
-pub use write::write_picture;
+pub use write::{write_picture, write_picture_to};
 
 /// The file format a picture was read from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -133,6 +133,55 @@ pub struct PictureInfo {
     pub scan_order: ScanOrder,
     /// OpenEXR's `envmap` attribute: the picture is an environment map (a panorama).
     pub envmap: Option<EnvMap>,
+    /// The OpenEXR layer the picture was read from and why that one, when the file has more
+    /// than its one unnamed layer (`None` for every other format).
+    pub layer: Option<ChosenLayer>,
+}
+
+/// The layer of a layered OpenEXR file that became the picture, and the rule that chose it:
+/// a decision recorded as data, so reports can say which pass was mapped.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ChosenLayer {
+    /// The layer's name (`ViewLayer.Combined`; empty for the unnamed layer).
+    pub name: String,
+    /// Why this layer.
+    pub rule: LayerRule,
+}
+
+/// Why a layer was chosen ([`read_exr`] gives the whole rule).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LayerRule {
+    /// It was asked for by name ([`ReadOptions::layer`]).
+    Asked,
+    /// The unnamed layer holds the picture's channels.
+    Unnamed,
+    /// It is the only layer with the picture's channels.
+    Only,
+    /// It is the only layer with the picture's channels named like a beauty pass
+    /// (`Combined`, `beauty`, `rgba`).
+    Beauty,
+}
+
+impl LayerRule {
+    /// A short stable name for reports: `asked`, `unnamed`, `only`, `beauty`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Asked => "asked",
+            Self::Unnamed => "unnamed",
+            Self::Only => "only",
+            Self::Beauty => "beauty",
+        }
+    }
+
+    /// The rule in words, for explanations.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Asked => "asked for by name",
+            Self::Unnamed => "the unnamed layer",
+            Self::Only => "the only layer of R, G, B (or Y) channels",
+            Self::Beauty => "the one named like a beauty pass",
+        }
+    }
 }
 
 /// How an environment map is laid out (OpenEXR's `envmap` attribute).
@@ -197,6 +246,7 @@ impl PictureInfo {
             other_lines: Vec::new(),
             scan_order: ScanOrder::default(),
             envmap: None,
+            layer: None,
         }
     }
 }
@@ -232,7 +282,8 @@ impl HdrPicture {
 }
 
 /// Reads a RADIANCE, OpenEXR or PFM picture, recognised by its first bytes (`#?`, the EXR
-/// magic 76 2f 31 01, `PF`/`Pf`) whatever its extension.
+/// magic 76 2f 31 01, `PF`/`Pf`) whatever its extension, with the default [`ReadOptions`]
+/// and these limits; [`read_picture_from`] reads any source with every option.
 ///
 /// LDR files (PNG, JPEG, TIFF) are [`IoError::Unsupported`]: they carry no luminance.
 ///
@@ -253,15 +304,46 @@ impl HdrPicture {
 /// ```
 pub fn read_picture(path: &Path, limits: &Limits) -> Result<HdrPicture, IoError> {
     // A large buffer: the RADIANCE reader takes its scanlines a buffer at a time.
-    let mut reader = BufReader::with_capacity(1 << 20, File::open(path)?);
+    let reader = BufReader::with_capacity(1 << 20, File::open(path)?);
+    read_picture_from(reader, &ReadOptions::from(*limits))
+}
+
+/// Reads a RADIANCE, OpenEXR or PFM picture from any seekable source (a buffered file, the
+/// bytes of a pipe in a [`std::io::Cursor`]), recognised by its first bytes as
+/// [`read_picture`] does, with `opts`' limits and OpenEXR layer.
+///
+/// ```
+/// use std::io::Cursor;
+/// use vismatch_io::{read_picture_from, IoError, ReadOptions};
+///
+/// let pfm = b"Pf\n2 1\n-1\n\x00\x00\x80\x3f\x00\x00\x00\x40".to_vec(); // grey 1 and 2
+/// let pic = read_picture_from(Cursor::new(pfm.clone()), &ReadOptions::default())?;
+/// assert_eq!(pic.pixels[[0, 1, 0]], 2.0);
+/// // A layer is an OpenEXR notion: asking a PFM for one is an error, not ignored.
+/// let opts = ReadOptions { layer: Some("diffuse".into()), ..ReadOptions::default() };
+/// assert!(matches!(read_picture_from(Cursor::new(pfm), &opts), Err(IoError::InvalidArgument(_))));
+/// # Ok::<(), IoError>(())
+/// ```
+pub fn read_picture_from<R: BufRead + Seek>(
+    mut reader: R,
+    opts: &ReadOptions,
+) -> Result<HdrPicture, IoError> {
     let head = reader.fill_buf()?;
     let starts = |magic: &[u8]| head.starts_with(magic);
+    let no_layers = |format: &str| match &opts.layer {
+        Some(name) => Err(IoError::InvalidArgument(format!(
+            "layer {name:?} asked of a {format} picture, which has no layers"
+        ))),
+        None => Ok(()),
+    };
+    let limits = &opts.limits;
     if starts(b"#?") {
+        no_layers("RADIANCE")?;
         read_radiance(reader, limits)
     } else if starts(&[0x76, 0x2f, 0x31, 0x01]) {
-        drop(reader);
-        read_exr(path, limits)
+        read_exr(reader, opts)
     } else if starts(b"PF") || starts(b"Pf") {
+        no_layers("PFM")?;
         read_pfm(reader, limits)
     } else if head.is_empty() {
         Err(IoError::Invalid("empty file".into()))
@@ -281,4 +363,27 @@ pub fn read_picture(path: &Path, limits: &Limits) -> Result<HdrPicture, IoError>
             )),
         }
     }
+}
+
+/// Reads a whole stream (standard input, a socket) into memory, at most
+/// [`Limits::max_alloc_bytes`] of it: a picture from a pipe must be held whole, as OpenEXR
+/// readers seek, and an endless or huge stream must not exhaust memory.
+/// [`IoError::InputTooLarge`] when there is more.
+///
+/// ```
+/// use vismatch_io::{read_stream, IoError, Limits};
+///
+/// let small = Limits { max_alloc_bytes: 4, ..Limits::default() };
+/// assert_eq!(read_stream(&b"#?RA"[..], &small)?, b"#?RA");
+/// assert!(matches!(read_stream(&b"#?RADIANCE"[..], &small), Err(IoError::InputTooLarge { limit: 4 })));
+/// # Ok::<(), IoError>(())
+/// ```
+pub fn read_stream<R: Read>(reader: R, limits: &Limits) -> Result<Vec<u8>, IoError> {
+    let limit = limits.max_alloc_bytes;
+    let mut bytes = Vec::new();
+    reader.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(IoError::InputTooLarge { limit });
+    }
+    Ok(bytes)
 }

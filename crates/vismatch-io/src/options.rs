@@ -1,13 +1,33 @@
-//! What a writer is asked to produce: the output formats, their options and the checks on
-//! them. Below every writer and the dispatch in `write.rs`, and importing none of them, so
-//! that the writers can share the checks without a cycle among the modules.
+//! What a reader is asked to read ([`ReadOptions`]) and a writer to produce: the output
+//! formats, their options and the checks on them. Below every reader and writer and the
+//! dispatch in `write.rs`, and importing none of them, so that they can share the checks
+//! without a cycle among the modules.
 
 use std::path::Path;
 
 use ndarray::ArrayView3;
 
 use crate::error::{invalid_argument, IoError};
-use crate::{ColorEncoding, Primaries};
+use crate::{ColorEncoding, Limits, Primaries};
+
+/// How [`read_picture_from`](crate::read_picture_from) reads: the bounds on what a file may
+/// make it allocate, and which layer of a layered file to take.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// The bounds checked against a header's declared size before anything is allocated.
+    pub limits: Limits,
+    /// The OpenEXR layer to read, by name (`ViewLayer.Combined`, `diffuse`; the empty name is
+    /// the unnamed layer); `None` lets the reader choose ([`read_exr`](crate::read_exr) gives
+    /// the rule). Other formats have no layers and refuse a name with
+    /// [`IoError::InvalidArgument`], so that a misspelt intent is not silently ignored.
+    pub layer: Option<String>,
+}
+
+impl From<Limits> for ReadOptions {
+    fn from(limits: Limits) -> Self {
+        Self { limits, layer: None }
+    }
+}
 
 /// The file formats [`write_picture`](crate::write_picture) produces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -63,6 +63,8 @@ pub struct Plan {
     pub height: usize,
     /// The input format's name.
     pub format: &'static str,
+    /// The OpenEXR layer the picture came from, when the file had several.
+    pub layer: Option<vismatch_io::ChosenLayer>,
     /// RGB or XYZ values.
     pub encoding: ColorEncoding,
     /// The picture's primaries (RADIANCE's when it names none).
@@ -125,6 +127,7 @@ impl Plan {
             width,
             height,
             format: info.format.name(),
+            layer: info.layer.clone(),
             encoding,
             src_primaries,
             scan_order: info.scan_order,

@@ -79,6 +79,10 @@ pub struct InputReport {
     pub height: usize,
     /// File format.
     pub format: &'static str,
+    /// The OpenEXR layer mapped and why, when the file has more than one unnamed layer
+    /// (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layer: Option<LayerReport>,
     /// Projection used.
     pub projection: &'static str,
     /// Field of view used, degrees `[horizontal, vertical]`.
@@ -87,6 +91,18 @@ pub struct InputReport {
     pub view_source: crate::view::ViewSource,
     /// cd/m² per raw unit, EXPOSURE included.
     pub luminance_per_unit: f64,
+}
+
+/// The layer of a layered OpenEXR file that was mapped.
+#[derive(Clone, Debug, Serialize)]
+pub struct LayerReport {
+    /// Its name (`ViewLayer.Combined`; empty for the unnamed layer).
+    pub name: String,
+    /// Why it: `asked` (by name), `unnamed`, `only` (the only picture layer) or `beauty`
+    /// (the only one named like a beauty pass).
+    pub rule: &'static str,
+    /// The rule in words.
+    pub reason: &'static str,
 }
 
 /// Luminance statistics plus the census of bad pixels.
@@ -219,6 +235,11 @@ impl Report {
                 width: plan.width,
                 height: plan.height,
                 format: plan.format,
+                layer: plan.layer.as_ref().map(|l| LayerReport {
+                    name: l.name.clone(),
+                    rule: l.rule.name(),
+                    reason: l.rule.describe(),
+                }),
                 projection: plan.view.projection.name(),
                 fov_deg: [plan.view.horiz, plan.view.vert],
                 view_source: plan.view_source,
@@ -254,8 +275,9 @@ impl Report {
     pub fn explain(&self) -> Vec<String> {
         let i = &self.input;
         let mut lines = vec![format!(
-            "{} {}x{} ({}), {} view {:.1}°x{:.1}°, fovea {}x{}",
+            "{}{} {}x{} ({}), {} view {:.1}°x{:.1}°, fovea {}x{}",
             i.path,
+            i.layer.as_ref().map_or(String::new(), |l| format!(" layer {} ({})", l.name, l.reason)),
             i.width,
             i.height,
             i.format,
