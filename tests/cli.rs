@@ -266,3 +266,116 @@ fn panoramas_are_recognised_or_named() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("warning") && err.contains("--projection equirect"), "{err}");
 }
+
+/// `cat in.hdr | vismatch - -o - --format png > out.png`: the picture through both pipes is the
+/// one the files give, byte for byte.
+#[test]
+fn pipes_in_and_out() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    let bytes = std::fs::read(&input).unwrap();
+    let json = d.path().join("r.json");
+    let a = vismatch()
+        .args(["-", "-o", "-", "--format", "png", "--json"])
+        .arg(&json)
+        .write_stdin(bytes.clone())
+        .assert()
+        .success();
+    let piped = a.get_output().stdout.clone();
+    let png = image::load_from_memory_with_format(&piped, image::ImageFormat::Png).expect("a PNG");
+    assert_eq!((png.width(), png.height()), (160, 120), "the picture's size");
+    let file = d.path().join("o.png");
+    vismatch().arg(&input).arg("-o").arg(&file).assert().success();
+    assert!(std::fs::read(&file).unwrap() == piped, "the same PNG as from the files");
+    // The sidecar still goes to its file; the report names the source.
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(r["input"]["path"], "<stdin>", "the report names standard input");
+
+    // Any reader's format from its signature, any writer's by --format.
+    let pfm = d.path().join("in.pfm");
+    vismatch().arg(&input).arg("-o").arg(&pfm).assert().success();
+    for (source, format) in [(&pfm, "exr"), (&input, "pfm"), (&input, "hdr"), (&input, "tif")] {
+        let a = vismatch()
+            .args(["-", "-o", "-", "--format", format])
+            .write_stdin(std::fs::read(source).unwrap())
+            .assert()
+            .success();
+        let out = a.get_output().stdout.clone();
+        if format == "tif" {
+            let t = image::load_from_memory_with_format(&out, image::ImageFormat::Tiff).unwrap();
+            assert_eq!((t.width(), t.height()), (160, 120), "TIFF size");
+            continue;
+        }
+        let opts = vismatch::io::ReadOptions::default();
+        let p = vismatch::io::read_picture_from(std::io::Cursor::new(out), &opts).expect(format);
+        assert_eq!((p.width(), p.height()), (160, 120), "{format} through the pipes");
+    }
+    // --format also names a file's format whatever its name.
+    let plain = d.path().join("picture");
+    vismatch().arg(&input).arg("-o").arg(&plain).args(["--format", "png"]).assert().success();
+    assert!(std::fs::read(&plain).unwrap() == piped, "--format png on an extensionless file");
+}
+
+#[test]
+fn pipe_errors_are_one_line_and_name_the_stream() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    let one_line = |a: &assert_cmd::assert::Assert| {
+        let o = a.get_output();
+        assert!(o.stdout.is_empty(), "nothing on standard output");
+        let err = String::from_utf8(o.stderr.clone()).unwrap();
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        err
+    };
+    let bytes = std::fs::read(&input).unwrap();
+    let a = vismatch().args(["-", "-o", "-"]).write_stdin(bytes.clone()).assert().code(1);
+    assert!(one_line(&a).contains("name its format with --format"), "--format is needed");
+    let a =
+        vismatch().args(["-", "-o", "-", "--format", "gif"]).write_stdin(bytes).assert().code(1);
+    assert!(one_line(&a).contains("gif"), "an unknown format is named");
+    let a = vismatch().args(["-", "-o", "-", "--format", "png"]).write_stdin("").assert().code(2);
+    assert_eq!(one_line(&a), "vismatch: error: <stdin>: invalid picture: empty file\n", "named");
+    let a = vismatch()
+        .args(["-", "-o", "-", "--format", "png"])
+        .write_stdin(b"garbage, not a picture".to_vec())
+        .assert()
+        .code(2);
+    assert!(one_line(&a).starts_with("vismatch: error: <stdin>: invalid picture"), "named");
+    // Several inputs or --out-dir: standard input has no name to write under.
+    let out = d.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    for args in [vec!["-", "--out-dir"], vec![input.to_str().unwrap(), "-", "--out-dir"]] {
+        let a = vismatch().args(&args).arg(&out).write_stdin("").assert().code(1);
+        assert!(one_line(&a).contains("standard input (-) is one picture"), "{args:?}");
+    }
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "nothing written");
+    let a = vismatch().arg(&input).arg("--out-dir").arg(&out).args(["--format", "png"]).assert();
+    assert!(one_line(&a.code(1)).contains("--ext"), "--out-dir names its format by --ext");
+}
+
+/// `vismatch pcond` keeps pcond's conventions (a RADIANCE picture, standard output without an
+/// output name) and reads `-`, as the main command does.
+#[test]
+fn pcond_reads_standard_input() {
+    let d = tempfile::tempdir().unwrap();
+    let input = scene(d.path());
+    let bytes = std::fs::read(&input).unwrap();
+    let from_file = vismatch().args(["pcond", "-s"]).arg(&input).output().unwrap();
+    assert!(from_file.status.success(), "{}", String::from_utf8_lossy(&from_file.stderr));
+    for out in [&["-"][..], &[][..]] {
+        let a = vismatch().args(["pcond", "-s", "-"]).args(out).write_stdin(bytes.clone()).assert();
+        let piped = a.success().get_output().stdout.clone();
+        let limits = vismatch::io::Limits::default();
+        let (p, f) = (
+            vismatch::io::read_radiance(&piped[..], &limits).expect("a picture"),
+            vismatch::io::read_radiance(&from_file.stdout[..], &limits).expect("a picture"),
+        );
+        assert_eq!(p.pixels, f.pixels, "the same picture from a pipe ({out:?})");
+    }
+    // -i reads fixations from standard input: the picture cannot come from there too.
+    let a = vismatch().args(["pcond", "-i", "0.5", "-"]).write_stdin(bytes).assert().code(1);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("-i reads its data from standard input"), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+}

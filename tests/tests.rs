@@ -12,6 +12,7 @@ mod corpus;
 mod hard_cases;
 mod hdr;
 mod human;
+mod layers;
 mod module_graph;
 mod operator;
 mod pcond_cli;

@@ -3,7 +3,7 @@
 
 use clap::{Parser, ValueEnum};
 use std::path::PathBuf;
-use vismatch_io::{OutputFormat, PngCompression};
+use vismatch_io::{OutputFormat, PngCompression, ReadOptions};
 use vismatch_pipeline::{CeilingRule, Compat, Config, Contrast, Effect, Projection};
 
 /// Contrast ceiling names on the command line.
@@ -122,6 +122,64 @@ pub(crate) enum PngCompressionArg {
     Best,
 }
 
+/// Output formats by name (`--format`), for outputs whose name has no extension: standard
+/// output above all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum FormatArg {
+    /// PNG, sRGB (or --transfer), 8 or 16 bits.
+    Png,
+    /// JPEG, sRGB, 8 bits.
+    #[value(alias = "jpg")]
+    Jpeg,
+    /// TIFF, sRGB, 16 or 8 bits.
+    #[value(alias = "tif")]
+    Tiff,
+    /// RADIANCE RGBE, display-relative linear values.
+    #[value(alias = "pic")]
+    Hdr,
+    /// OpenEXR, f32, display-relative linear values.
+    Exr,
+    /// PFM, f32, display-relative linear values.
+    Pfm,
+}
+
+impl FormatArg {
+    fn format(self) -> OutputFormat {
+        match self {
+            FormatArg::Png => OutputFormat::Png,
+            FormatArg::Jpeg => OutputFormat::Jpeg,
+            FormatArg::Tiff => OutputFormat::Tiff,
+            FormatArg::Hdr => OutputFormat::Radiance,
+            FormatArg::Exr => OutputFormat::Exr,
+            FormatArg::Pfm => OutputFormat::Pfm,
+        }
+    }
+}
+
+/// The path `-`: standard input as an input, standard output as `-o`.
+pub(crate) fn is_std_stream(path: &std::path::Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// How the input pictures are read (shared by the main command and `vismatch histogram`,
+/// which must read the same picture).
+#[derive(Debug, Clone, clap::Args)]
+pub(crate) struct InputArgs {
+    /// The OpenEXR layer to map, by name: `ViewLayer.Combined` (Blender: the channels'
+    /// prefix), a part's name, or both (`part.prefix`); case is forgiven. Default: the
+    /// unnamed RGB layer, else the only RGB layer, else the one named Combined, beauty or rgba
+    /// (docs/robustness.md, "Layers and pipes").
+    #[arg(long, value_name = "NAME")]
+    pub(crate) layer: Option<String>,
+}
+
+impl InputArgs {
+    /// The readers' options.
+    pub(crate) fn read_options(&self) -> ReadOptions {
+        ReadOptions { layer: self.layer.clone(), ..ReadOptions::default() }
+    }
+}
+
 /// Map a high-dynamic-range picture in absolute units (cd/m²) to a display so
 /// that what a person could see in the scene is what they can see on the
 /// screen (Ward Larson, Rushmeier & Piatko 1997).
@@ -139,14 +197,21 @@ pub(crate) enum PngCompressionArg {
     max_term_width = 100
 )]
 pub(crate) struct LowArgs {
-    /// Input pictures: RADIANCE .hdr/.pic (RGBE or XYZE), OpenEXR .exr or .pfm. More than one
-    /// needs --out-dir.
+    /// Input pictures: RADIANCE .hdr/.pic (RGBE or XYZE), OpenEXR .exr or .pfm, recognised by
+    /// their first bytes; `-` reads one from standard input. More than one needs --out-dir.
     #[arg(required = true, num_args = 1..)]
     pub(crate) inputs: Vec<PathBuf>,
     /// Output picture; the format follows the extension
-    /// (.png .jpg .jpeg .tif .tiff .hdr .exr .pfm).
-    #[arg(short, long, value_name = "OUTPUT")]
+    /// (.png .jpg .jpeg .tif .tiff .hdr .exr .pfm) or --format. `-` writes standard output
+    /// (with --format).
+    #[arg(short, long, value_name = "OUTPUT", allow_hyphen_values = true)]
     pub(crate) output: Option<PathBuf>,
+    /// The output's format, whatever its name: png, jpeg (jpg), tiff (tif), hdr (pic), exr or
+    /// pfm. Needed with -o -.
+    #[arg(long, value_enum, value_name = "FORMAT")]
+    pub(crate) format: Option<FormatArg>,
+    #[command(flatten)]
+    pub(crate) input: InputArgs,
     /// Write each input to DIR/<stem>.<ext> (many pictures, a few at a time).
     #[arg(long, value_name = "DIR")]
     pub(crate) out_dir: Option<PathBuf>,
@@ -392,6 +457,8 @@ fn parse_fov(s: &str) -> Result<(f64, Option<f64>), String> {
 pub(crate) enum Dest {
     /// One input, this output.
     File(PathBuf),
+    /// One input, to standard output (`-o -`).
+    Stdout,
     /// Each input to DIR/<stem>.<ext>.
     Dir(PathBuf),
 }
@@ -417,6 +484,8 @@ pub(crate) struct SequenceOptions {
 #[derive(Debug, Clone)]
 pub(crate) struct HiArgs {
     pub(crate) inputs: Vec<PathBuf>,
+    /// How the inputs are read (limits, OpenEXR layer).
+    pub(crate) read: ReadOptions,
     pub(crate) dest: Dest,
     pub(crate) format: OutputFormat,
     pub(crate) config: Config,
@@ -554,9 +623,16 @@ impl OperatorArgs {
 impl LowArgs {
     /// Resolve into a configuration; errors are argument errors (exit 1).
     pub(crate) fn resolve(self) -> Result<HiArgs, String> {
+        let stdin = self.inputs.iter().any(|p| is_std_stream(p));
+        if stdin && (self.inputs.len() > 1 || self.out_dir.is_some()) {
+            return Err("standard input (-) is one picture with no name: map it alone with -o \
+                        OUTPUT, not among several inputs or with --out-dir"
+                .to_string());
+        }
         let dest = match (&self.output, &self.out_dir) {
             (Some(_), Some(_)) => return Err("give -o or --out-dir, not both".to_string()),
             (None, None) => return Err("no output: give -o OUTPUT or --out-dir DIR".to_string()),
+            (Some(o), None) if self.inputs.len() == 1 && is_std_stream(o) => Dest::Stdout,
             (Some(o), None) if self.inputs.len() == 1 => Dest::File(o.clone()),
             (Some(_), None) => {
                 return Err(format!(
@@ -566,15 +642,24 @@ impl LowArgs {
             }
             (None, Some(d)) => Dest::Dir(d.clone()),
         };
-        let format = match &dest {
-            Dest::File(o) => format_of(o)?,
-            Dest::Dir(_) => {
+        let format = match (&dest, self.format) {
+            (Dest::File(_) | Dest::Stdout, Some(f)) => f.format(),
+            (Dest::File(o), None) => format_of(o)?,
+            (Dest::Stdout, None) => {
+                return Err("-o - writes the picture to standard output: name its format with \
+                            --format (png, jpeg, tiff, hdr, exr, pfm)"
+                    .to_string())
+            }
+            (Dest::Dir(_), Some(_)) => {
+                return Err("--format names -o's format; --out-dir's outputs take --ext".to_string())
+            }
+            (Dest::Dir(_), None) => {
                 let ext = self.ext.trim_start_matches('.');
                 format_of(std::path::Path::new(&format!("x.{ext}")))
                     .map_err(|e| format!("--ext {}", e.trim_start_matches("x.")))?
             }
         };
-        if matches!(dest, Dest::File(_)) && (self.sequence || self.reports) {
+        if !matches!(dest, Dest::Dir(_)) && (self.sequence || self.reports) {
             let what = if self.sequence { "--sequence maps frames" } else { "--reports writes" };
             return Err(format!("{what} into --out-dir DIR (one picture: -o OUTPUT --json PATH)"));
         }
@@ -631,6 +716,7 @@ impl LowArgs {
             (None, false) => None,
         };
         Ok(HiArgs {
+            read: self.input.read_options(),
             inputs: self.inputs,
             dest,
             format,

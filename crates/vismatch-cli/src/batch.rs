@@ -22,7 +22,12 @@ struct Item {
 
 impl Item {
     fn frame(&self) -> Frame<'_> {
-        Frame { input: &self.input, output: &self.output, json: self.json.as_deref(), map: None }
+        Frame {
+            input: &self.input,
+            output: Some(&self.output),
+            json: self.json.as_deref(),
+            map: None,
+        }
     }
 
     /// True when every output exists and is at least as new as the input.
@@ -259,7 +264,7 @@ fn paper_sequence(
             Ok((levels, sequence::paper_note(start, &model)))
         };
         let result = if !hi.batch.force && item.up_to_date() {
-            read_input(&item.input)
+            read_input(&item.input, &hi.read)
                 .and_then(|pic| {
                     measure_levels(pic, &hi.config).map_err(|e| {
                         Failure::Input(format!("{}: {}", item.input.display(), crate::chain(&e)))
@@ -296,7 +301,7 @@ fn pcond_sequence(
         if progress.stop.load(Ordering::SeqCst) {
             return;
         }
-        let m = sequence::measure(&items[i].input, &hi.config);
+        let m = sequence::measure(&items[i].input, &hi.read, &hi.config);
         if m.is_err() && hi.batch.fail_fast {
             progress.stop.store(true, Ordering::SeqCst);
         }

@@ -14,12 +14,13 @@ mod sequence;
 
 use args::{Dest, HiArgs, LowArgs};
 use clap::Parser;
-use std::path::Path;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 use vismatch_io::{
-    read_picture, write_file_atomically, write_picture, Limits, OutputFormat, PictureInfo,
-    WriteOptions,
+    read_picture_from, read_stream, write_file_atomically, write_picture, write_picture_to,
+    OutputFormat, PictureInfo, ReadOptions, WriteOptions,
 };
 use vismatch_pipeline::falsecolor::{self, LogScale};
 use vismatch_pipeline::visibility::{NamedRect, VisibilityMaps};
@@ -235,12 +236,21 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
     let hi = &HiArgs { config, ..hi.clone() };
     match &hi.dest {
         Dest::Dir(dir) => batch::run(hi, dir, command_line),
-        Dest::File(output) => {
+        Dest::File(_) | Dest::Stdout => {
             let input = &hi.inputs[0];
+            let output = match &hi.dest {
+                Dest::File(o) => Some(o.as_path()),
+                _ => None,
+            };
             let frame = Frame { input, output, json: hi.json.as_deref(), map: hi.map.as_deref() };
-            let outputs = std::iter::once(output).chain(hi.map.iter()).chain(hi.json.iter());
-            for p in outputs.chain(hi.maps.each()) {
+            let outputs = output.into_iter().chain(hi.map.as_deref()).chain(hi.json.as_deref());
+            for p in outputs.chain(hi.maps.each().map(PathBuf::as_path)) {
                 check_output_dir(p)?;
+            }
+            if output.is_none() && std::io::stdout().is_terminal() {
+                return Err(Failure::Output(
+                    "<stdout>: is a terminal; send the picture to a file or a pipe".to_string(),
+                ));
             }
             match &hi.adaptation {
                 None => render(hi, &frame, &hi.config, Adaptation::Own, command_line),
@@ -261,16 +271,48 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
 
 /// One picture's files.
 pub(crate) struct Frame<'a> {
+    /// The input; `-` is standard input.
     pub(crate) input: &'a Path,
-    pub(crate) output: &'a Path,
+    /// The output picture; `None` is standard output.
+    pub(crate) output: Option<&'a Path>,
     pub(crate) json: Option<&'a Path>,
     pub(crate) map: Option<&'a Path>,
 }
 
-/// Reads a picture, naming the file in the error.
-pub(crate) fn read_input(input: &Path) -> Result<vismatch_io::HdrPicture, Failure> {
-    read_picture(input, &Limits::default())
-        .map_err(|e| Failure::Input(format!("{}: {}", input.display(), chain(&e))))
+/// How a file is named in messages and reports: `<stdin>` for `-`.
+pub(crate) fn shown(path: &Path) -> String {
+    if args::is_std_stream(path) {
+        "<stdin>".to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// Reads a picture from a file or, for `-`, from standard input (held whole in memory, within
+/// the read limits: an OpenEXR reader seeks), naming the source in the error.
+pub(crate) fn read_input(
+    input: &Path,
+    opts: &ReadOptions,
+) -> Result<vismatch_io::HdrPicture, Failure> {
+    let read = if args::is_std_stream(input) {
+        read_stream(std::io::stdin().lock(), &opts.limits)
+            .and_then(|bytes| read_picture_from(std::io::Cursor::new(bytes), opts))
+    } else {
+        std::fs::File::open(input).map_err(Into::into).and_then(|f| {
+            // A large buffer: the RADIANCE reader takes its scanlines a buffer at a time.
+            read_picture_from(std::io::BufReader::with_capacity(1 << 20, f), opts)
+        })
+    };
+    read.map_err(|e| Failure::Input(format!("{}: {}", shown(input), chain(&e))))
+}
+
+/// Whether `e` or any of its causes is a closed pipe (the reader of standard output stopped
+/// early, as `| head` does): like a filter that SIGPIPE ends, stop quietly.
+pub(crate) fn broken_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
+    std::iter::successors(Some(e), |e| e.source()).any(|e| {
+        e.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// Maps one picture to its output (and its `--map` and `--json` files) with `config`, its
@@ -284,8 +326,8 @@ pub(crate) fn render(
 ) -> Result<(), Failure> {
     let start = Instant::now();
     let t = Instant::now();
-    let input = frame.input.display().to_string();
-    let pic = read_input(frame.input)?;
+    let input = shown(frame.input);
+    let pic = read_input(frame.input, &hi.read)?;
     let read_ms = ms_since(t);
     // The report's input preview, before the run maps the pixels in place.
     let preview = hi.report.as_ref().map(|_| vismatch_report::shrink(pic.pixels.view()));
@@ -323,8 +365,21 @@ pub(crate) fn render(
         ..WriteOptions::default()
     };
     let t = Instant::now();
-    write_picture(frame.output, rendered.pixels.view(), hi.format, &opts)
-        .map_err(|e| Failure::Output(format!("{}: {}", frame.output.display(), chain(&e))))?;
+    match frame.output {
+        Some(path) => write_picture(path, rendered.pixels.view(), hi.format, &opts)
+            .map_err(|e| Failure::Output(format!("{}: {}", path.display(), chain(&e))))?,
+        None => match write_picture_to(
+            std::io::stdout().lock(),
+            rendered.pixels.view(),
+            hi.format,
+            &opts,
+        ) {
+            Ok(()) => {}
+            // Nobody reads the picture any more: nothing else is worth writing.
+            Err(e) if broken_pipe(&e) => return Ok(()),
+            Err(e) => return Err(Failure::Output(format!("<stdout>: {}", chain(&e)))),
+        },
+    }
     let report = &mut rendered.report;
     report.timings_ms.read = Some(read_ms);
     report.timings_ms.write = Some(ms_since(t));
@@ -507,7 +562,7 @@ fn write_report(
     let scale = r.input.luminance_per_unit * 0.18 / avg;
     let input = vismatch_report::plain_exposure(preview.view(), scale);
     let output = vismatch_report::shrink(rendered.pixels.view());
-    let title = frame.input.display().to_string();
+    let title = shown(frame.input);
     let page = vismatch_report::Page {
         title: &title,
         input: input.view(),

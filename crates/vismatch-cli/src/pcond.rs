@@ -31,20 +31,24 @@
 //! luminance in cd/m², as for the histogram mapping.
 
 use crate::args::LowArgs;
-use crate::{chain, check_output_dir, finish, header_lines, write_mapping, Failure};
+use crate::{
+    broken_pipe, chain, check_output_dir, finish, header_lines, read_input, shown, write_mapping,
+    Failure,
+};
 use clap::Parser;
 use std::ffi::{OsStr, OsString};
 use std::io::{BufWriter, Read, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use vismatch_io::{read_picture, write_picture, Limits, OutputFormat, Primaries, WriteOptions};
+use vismatch_io::{write_picture, OutputFormat, Primaries, ReadOptions, WriteOptions};
 use vismatch_pipeline::{
     run, Config, Effect, Fixations, OperatorKind, PipelineError, RunOptions, Target, WHITE_EFFICACY,
 };
 
 /// pcond's usage line, with the options vismatch supports.
 const USAGE: &str = "vismatch pcond [-{h|a|v|s|c|l|w}[+-]][-I|-i ffrac][-e ev]\
-[-p xr yr xg yg xb yb xw yw][-u Ldmax][-d Lddyn][-x mapfile][--veil-opening R] inpic [outpic]";
+[-p xr yr xg yg xb yb xw yw][-u Ldmax][-d Lddyn][-x mapfile][--veil-opening R][--layer NAME] \
+inpic|- [outpic|-]";
 
 /// RADIANCE's `FTINY`, pcond's threshold for "zero".
 const FTINY: f64 = 1e-6;
@@ -107,7 +111,9 @@ pub(crate) struct PcondArgs {
     /// `--veil-opening R` (vismatch's, not pcond's): the veil sum's opening ratio, 0 for every
     /// pair; `None` for the pcond mode's default.
     veil_opening: Option<f64>,
-    /// The input picture.
+    /// `--layer NAME` (vismatch's, not pcond's): the OpenEXR layer to map.
+    layer: Option<String>,
+    /// The input picture; `-` is standard input.
     input: PathBuf,
     /// The output picture; standard output when absent.
     output: Option<PathBuf>,
@@ -139,6 +145,7 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
     let (mut ldmax, mut lddyn) = (100.0, 100.0);
     let mut map = None;
     let mut veil_opening = None;
+    let mut layer = None;
     let mut i = 0;
     // The value after option `opt`, as a string.
     let value = |i: &mut usize, opt: &str| -> Result<String, String> {
@@ -154,7 +161,8 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
     };
     while let Some(arg) = args.get(i) {
         let bytes = arg.as_encoded_bytes();
-        if bytes.first() != Some(&b'-') {
+        // `-` alone is standard input, a file argument.
+        if bytes.first() != Some(&b'-') || bytes == b"-" {
             break;
         }
         let Some(opt) = arg.to_str() else {
@@ -168,6 +176,16 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
                 None => return Err(usage(&format!("unknown option {opt}"))),
             };
             veil_opening = Some(number(&v, "--veil-opening")?);
+            i += 1;
+            continue;
+        }
+        // And which layer of an OpenEXR input to map.
+        if let Some(tail) = opt.strip_prefix("--layer") {
+            layer = Some(match tail.strip_prefix('=') {
+                Some(v) => v.to_string(),
+                None if tail.is_empty() => value(&mut i, "--layer")?,
+                None => return Err(usage(&format!("unknown option {opt}"))),
+            });
             i += 1;
             continue;
         }
@@ -239,6 +257,8 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
     let files = &args[i..];
     let (input, output) = match files {
         [input] => (PathBuf::from(input), None),
+        // `-` as the output is standard output, where pcond writes without one.
+        [input, output] if output == "-" => (PathBuf::from(input), None),
         [input, output] => (PathBuf::from(input), Some(PathBuf::from(output))),
         [] => return Err(usage("no input picture")),
         [_, _, extra, ..] => {
@@ -254,6 +274,7 @@ pub(crate) fn parse(args: &[OsString]) -> Result<Parsed, String> {
         lddyn,
         map,
         veil_opening,
+        layer,
         input,
         output,
     })))
@@ -274,6 +295,7 @@ enum StdinData {
 #[derive(Debug)]
 pub(crate) struct PcondHi {
     input: PathBuf,
+    read: ReadOptions,
     output: Option<PathBuf>,
     map: Option<PathBuf>,
     /// Everything but what comes from standard input.
@@ -304,6 +326,13 @@ impl PcondArgs {
         let fixations = self.fixfrac > FTINY;
         if fixations && self.has(DO_PREHIST) {
             return Err("pcond: only one of -i or -I option".to_string());
+        }
+        if (fixations || self.has(DO_PREHIST)) && crate::args::is_std_stream(&self.input) {
+            let opt = if fixations { "-i" } else { "-I" };
+            return Err(format!(
+                "pcond: {opt} reads its data from standard input, so the picture cannot come \
+                 from there too (give a file, not -)"
+            ));
         }
         let linear = self.has(DO_LINEAR);
         // pcond uses -e only for the linear operator (a later -l- drops it).
@@ -371,6 +400,7 @@ impl PcondArgs {
         };
         Ok(PcondHi {
             input: self.input.clone(),
+            read: ReadOptions { layer: self.layer.clone(), ..ReadOptions::default() },
             output: self.output.clone(),
             map: self.map.clone(),
             config,
@@ -486,9 +516,8 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
     for p in hi.output.iter().chain(hi.map.iter()) {
         check_output_dir(p)?;
     }
-    let input = hi.input.display().to_string();
-    let pic = read_picture(&hi.input, &Limits::default())
-        .map_err(|e| Failure::Input(format!("{input}: {}", chain(&e))))?;
+    let input = shown(&hi.input);
+    let pic = read_input(&hi.input, &hi.read)?;
     let mut config = hi.config.clone();
     let stdin_err = |e: String| Failure::Input(format!("<stdin>: {e}"));
     match hi.stdin {
@@ -560,14 +589,6 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
         write_mapping(m, &report.mapping)?;
     }
     Ok(())
-}
-
-/// Whether `e` or any of its causes is a closed pipe.
-fn broken_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
-    std::iter::successors(Some(e), |e| e.source()).any(|e| {
-        e.downcast_ref::<std::io::Error>()
-            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
-    })
 }
 
 #[cfg(test)]

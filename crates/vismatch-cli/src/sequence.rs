@@ -11,7 +11,7 @@
 //! Steps 1 and 3 must be given the same operator options. The files are JSON; numbers are
 //! written in the shortest form that reads back to the same bits.
 
-use crate::args::{OperatorArgs, TemporalArgs};
+use crate::args::{InputArgs, OperatorArgs, TemporalArgs};
 use crate::{chain, check_output_dir, read_input, write_atomic, Failure};
 use clap::Parser;
 use serde::{Deserialize, Serialize};
@@ -208,8 +208,12 @@ pub(crate) fn stem_of(path: &Path) -> String {
 }
 
 /// What a frame measures for its sequence under `config`'s rules.
-pub(crate) fn measure(input: &Path, config: &Config) -> Result<AdaptationFile, Failure> {
-    let pic = read_input(input)?;
+pub(crate) fn measure(
+    input: &Path,
+    read: &vismatch_io::ReadOptions,
+    config: &Config,
+) -> Result<AdaptationFile, Failure> {
+    let pic = read_input(input, read)?;
     let mut f = AdaptationFile::new(Kind::Measure, config.compat, stem_of(input));
     match config.compat {
         Compat::Paper => {
@@ -284,6 +288,8 @@ struct HistogramArgs {
     #[arg(short, long, value_name = "F.json")]
     output: PathBuf,
     #[command(flatten)]
+    input_args: InputArgs,
+    #[command(flatten)]
     op: OperatorArgs,
 }
 
@@ -330,8 +336,14 @@ pub(crate) fn main(argv: &[OsString]) -> Result<(), Failure> {
     if argv.get(1).is_some_and(|a| a == "histogram") {
         let Some(a) = parse::<HistogramArgs>(&name, &args)? else { return Ok(()) };
         let config = a.op.config().map_err(Failure::Usage)?;
+        if crate::args::is_std_stream(&a.input) {
+            return Err(Failure::Usage(
+                "vismatch histogram names a frame by its file's stem: standard input (-) has none"
+                    .to_string(),
+            ));
+        }
         check_output_dir(&a.output)?;
-        let f = measure(&a.input, &config)?;
+        let f = measure(&a.input, &a.input_args.read_options(), &config)?;
         return write_file(&a.output, &f);
     }
     let Some(a) = parse::<SmoothArgs>(&name, &args)? else { return Ok(()) };
