@@ -140,11 +140,10 @@ fn layer_errors_list_the_layers_on_one_line() {
             ("specular.B", grey),
         ],
     );
-    let out = d.path().join("out.pfm");
-    std::fs::remove_file(&out).expect("the last run's output");
     let (code, err, _) = run(&passes, d.path(), &[]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(!out.exists(), "a refused run writes nothing");
+    let out = d.path().join("out.pfm");
+    assert!(!out.exists(), "the refused runs (every one so far) wrote nothing");
     assert_eq!(err.lines().count(), 1, "one line: {err}");
     assert!(err.contains("diffuse (B, G, R), specular (B, G, R)"), "lists both: {err}");
     assert!(err.contains("--layer"), "says how to choose: {err}");

@@ -691,11 +691,18 @@ mod tests {
 
     #[test]
     fn syntax_errors_carry_the_usage() {
-        for bad in ["-q x.hdr", "", "-u", "x.hdr y.hdr z.hdr", "- x.hdr", "-ux 3 x.hdr"] {
+        for bad in ["-q x.hdr", "", "-u", "x.hdr y.hdr z.hdr", "-ux 3 x.hdr", "--layer"] {
             let e = parse(&args(bad)).unwrap_err();
             assert!(e.contains("usage: vismatch pcond"), "{bad:?}: {e}");
             assert!(!e.contains('\n'), "one line: {e}");
         }
+        // `-` alone is a file argument: standard input, or as the output standard output.
+        let a = low("-s - -");
+        assert_eq!((a.input, a.output), (PathBuf::from("-"), None), "- and -");
+        assert_eq!(low("- y.hdr").output, Some(PathBuf::from("y.hdr")), "- then a file");
+        let a = low("--layer ViewLayer.Normal x.exr");
+        assert_eq!(a.layer.as_deref(), Some("ViewLayer.Normal"), "--layer NAME");
+        assert_eq!(low("--layer=beauty x.exr").layer.as_deref(), Some("beauty"), "--layer=NAME");
         let e = parse(&args("-f mb.cal x.hdr")).unwrap_err();
         assert!(e.contains("-f") && e.contains("not supported"), "{e}");
         assert!(parse(&args("-m w.cwp x.hdr")).unwrap_err().contains("not supported"), "-m");

@@ -155,14 +155,9 @@ fn choose<'a, 'h>(
         return Ok((layer, channels, LayerRule::Asked));
     }
     for kind in [Channels::Rgb, Channels::Luminance] {
-        let holding: Vec<&ExrLayer<'h>> = layers
-            .iter()
-            .filter(|l| match kind {
-                // A vector layer with a Y channel is no luminance picture.
-                Channels::Luminance => l.channels() == Some(Channels::Luminance),
-                _ => l.channels() == Some(kind),
-            })
-            .collect();
+        // A vector layer (X, Y, Z) counts as neither: its Y is no luminance.
+        let holding: Vec<&ExrLayer<'h>> =
+            layers.iter().filter(|l| l.channels() == Some(kind)).collect();
         if holding.is_empty() {
             continue;
         }
