@@ -67,11 +67,17 @@ impl Picture {
     }
 }
 
-/// Reads a RADIANCE, OpenEXR or PFM picture.
+/// Reads a RADIANCE, OpenEXR or PFM picture; `layer` names the layer of a layered OpenEXR
+/// file (the CLI's `--layer`).
 #[pyfunction]
-fn read(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Picture> {
+#[pyo3(signature = (path, layer = None))]
+fn read(py: Python<'_>, path: std::path::PathBuf, layer: Option<String>) -> PyResult<Picture> {
+    let opts = vismatch_io::ReadOptions { layer, ..vismatch_io::ReadOptions::default() };
     let pic = py
-        .detach(|| vismatch_io::read_picture(&path, &vismatch_io::Limits::default()))
+        .detach(|| {
+            let file = std::fs::File::open(&path)?;
+            vismatch_io::read_picture_from(std::io::BufReader::with_capacity(1 << 20, file), &opts)
+        })
         .map_err(|e| PyOSError::new_err(format!("{}: {}", path.display(), chain(&e))))?;
     Ok(Picture { pixels: pic.pixels, info: pic.info })
 }

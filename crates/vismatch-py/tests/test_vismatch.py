@@ -130,6 +130,8 @@ def test_write_round_trips(tmp_path):
     rgb = (np.arange(2 * 3 * 3, dtype=np.float32).reshape(2, 3, 3) + 1) / 10
     vismatch.write(tmp_path / "x.pfm", rgb)
     assert np.array_equal(vismatch.read(tmp_path / "x.pfm").pixels, rgb)
+    with pytest.raises(OSError, match="has no layers"):
+        vismatch.read(tmp_path / "x.pfm", layer="beauty")
     out, _ = vismatch.tonemap(vismatch.read(CAPTURE))
     vismatch.write(tmp_path / "o.png", out)
     assert np.array_equal(png_pixels(tmp_path / "o.png"), out), "uint8 written with the same codes"
