@@ -110,9 +110,9 @@ pub fn apply_veil_to_picture(
     }
     // One share everywhere (eq 9's normalisation) is applied as one number, as
     // [`apply_to_picture`] applies it: bit for bit the same picture.
-    let direct = match veil.direct.first() {
-        Some(&d) if veil.direct.iter().all(|&e| e == d) => Direct::Uniform(d),
-        _ => Direct::PerSample(&veil.direct),
+    let direct = match veil.uniform_direct() {
+        Some(d) => Direct::Uniform(d),
+        None => Direct::PerSample(&veil.direct),
     };
     apply_field(pixels, &veil.light, direct, fw, fh, edges)
 }

@@ -72,6 +72,14 @@ impl Veil {
         Self { light, direct }
     }
 
+    /// The direct share when every sample has the same one (always under eq 9's own
+    /// normalisation), to be applied as that one number.
+    #[must_use]
+    pub fn uniform_direct(&self) -> Option<f64> {
+        let d = *self.direct.first()?;
+        self.direct.iter().all(|&e| e == d).then_some(d)
+    }
+
     /// The adaptation colour of each sample (eq 12): direct_i · C_i + light_i.
     ///
     /// # Errors

@@ -66,15 +66,13 @@ impl EffectContext<'_> {
     ) -> Result<FovealVeil, PipelineError> {
         let r = self.rules;
         let (fw, fh) = (fovea.width, fovea.height);
-        let omega = match r.veil_norm {
-            VeilNormRule::Eq9 => Vec::new(),
-            VeilNormRule::Centre => vismatch_glare::grid_solid_angles(&fovea.direction, fw, fh),
-        };
+        let omega;
         let norm = match r.veil_norm {
             VeilNormRule::Eq9 => VeilNorm::Eq9,
             // The sample at the grid's centre: the fullest surround of a perspective view or
             // fisheye; a panorama's equator sample, surrounded as well as any other.
             VeilNormRule::Centre => {
+                omega = vismatch_glare::grid_solid_angles(&fovea.direction, fw, fh);
                 VeilNorm::Reference { index: fh / 2 * fw + fw / 2, solid_angle: &omega }
             }
         };

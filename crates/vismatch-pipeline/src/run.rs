@@ -243,11 +243,8 @@ fn through_effects<T>(
         veil::stage(&ctx, &mut fovea, &census.pixels, census.cells.as_ref(), up.map(|p| &p.veil))?;
     drop(census.cells);
     // Each sample's direct share where the normalisation made them differ (else the rules').
-    let veil_direct = veil
-        .veil
-        .as_ref()
-        .filter(|v| v.direct.iter().any(|&d| d != rules.veil.direct_fraction))
-        .map(|v| v.direct.clone());
+    let veil_direct =
+        veil.veil.as_ref().filter(|v| v.uniform_direct().is_none()).map(|v| v.direct.clone());
     let veil_luminance = veil.veil.as_ref().map(|v| {
         let k = plan.coef;
         v.light
