@@ -119,10 +119,22 @@ impl Index {
     }
 
     /// The last of `keys` at or below `key` (the first if none is), for non-empty `keys`.
+    ///
+    /// The cell is found by a division that can round a key lying within an ulp or two of a
+    /// cell edge into the neighbouring cell, whose pieces then start just above it or end just
+    /// below it: the search is stepped to the exact answer, so that the piece found always
+    /// holds the key (a piece starting above it once gave a slope of 1/0).
     fn find(&self, keys: &[f64], key: f64) -> usize {
         let c = bin_index(key, self.lo, self.hi, self.first.len() - 1);
         let (a, b) = (self.first[c], self.first[c + 1]);
-        a + keys[a..=b].partition_point(|&k| k <= key).saturating_sub(1)
+        let mut i = a + keys[a..=b].partition_point(|&k| k <= key).saturating_sub(1);
+        while i > 0 && keys[i] > key {
+            i -= 1;
+        }
+        while i + 1 < keys.len() && keys[i + 1] <= key {
+            i += 1;
+        }
+        i
     }
 }
 
@@ -280,14 +292,26 @@ impl Table {
 
     /// The y with J(y) = `j`, for 0 ≤ j ≤ J(y_hi).
     fn inverse(&self, j: f64) -> f64 {
+        self.inverse_and_derivative(j).0
+    }
+
+    /// The y with J(y) = `j` and dJ/dy there, both from the one piece that holds `j`: a second
+    /// lookup by y could land beyond the piece's end, which rounding leaves an ulp from the next
+    /// piece's start or the table's end (0 for the pieces-free table).
+    fn inverse_and_derivative(&self, j: f64) -> (f64, f64) {
         if self.pieces.is_empty() {
-            return self.y_hi;
+            return (self.y_hi, 0.0);
         }
         let p = &self.pieces[self.by_j.find(&self.js, j)];
-        let r = j - p.j;
+        let s = Self::solve(p, j - p.j);
+        (p.y + s * p.h, p.derivative(s))
+    }
+
+    /// The s in [0, 1] at which piece `p` rises by `r`.
+    fn solve(p: &Piece, r: f64) -> f64 {
         let full = p.rise(1.0);
         if r >= full {
-            return p.y + p.h;
+            return 1.0;
         }
         // Newton's method on the cubic, kept within a bracket where it changes sign.
         let (mut lo, mut hi) = (0.0, 1.0);
@@ -310,7 +334,7 @@ impl Table {
                 break;
             }
         }
-        p.y + s * p.h
+        s
     }
 }
 
@@ -476,9 +500,11 @@ impl JndPreserving {
         if !(bw >= self.bw[0] && bw <= self.bw[1] && t > 0.0 && t < self.screen.j_hi) {
             return 0.0;
         }
-        let yd = self.screen.inverse(t);
-        let ld = yd.exp();
-        ld / lw * self.world.derivative(bw) / self.screen.derivative(yd)
+        let (yd, d_screen) = self.screen.inverse_and_derivative(t);
+        if d_screen.is_nan() || d_screen <= 0.0 {
+            return 0.0;
+        }
+        yd.exp() / lw * self.world.derivative(bw) / d_screen
     }
 
     /// (Lw, Ld) in cd/m² at each of `hist`'s bin centres, as `pcond -x` writes a mapping.

@@ -205,3 +205,28 @@ fn built_within_a_needed_range_it_is_the_whole_curve_there_and_flat_beyond() {
     let bad = JndPreserving::within(1.0, full_range, [0.0, 1.0], &display, &ratio);
     assert!(matches!(bad, Err(HistogramError::InvalidWorldRange { .. })), "{bad:?}");
 }
+
+/// Where Ward's factor maps the log-average near the display's middle, the anchor lands on a
+/// boundary between two display pieces, an ulp or two from either side. The lookups must find
+/// the piece that holds it: CI once found the next piece (its start an ulp above), whose
+/// derivative there was taken as 0, and the slope came out as 1/0 (the case below is that
+/// proptest failure, tests/ceilings_hold.proptest-regressions). Swept over anchors around it,
+/// and probed an ulp either side, the slope stays finite, positive and under its bound.
+#[test]
+fn the_slope_at_a_piece_boundary_is_that_of_the_piece_holding_it() {
+    let ratio = ceiling_ratio;
+    let display = DisplayRange::new(6.326_309_229_022_726, 962.174_581_887_874_1).expect("display");
+    let (lo, decades) = (-4.501_369_687_533_72, 1.259_244_893_256_670_7 * display.range().log10());
+    for k in 0..=400 {
+        let at = 0.96 + 0.024 * f64::from(k) / 400.0;
+        let at = if k == 200 { 0.972_052_801_673_736_4 } else { at };
+        let avg = 10f64.powf(lo + at * decades);
+        let range = [10f64.powf(lo), 10f64.powf(lo + decades)];
+        let curve = JndPreserving::new(avg, range, &display, &ratio).expect("curve");
+        for lw in [avg.next_down(), avg, avg.next_up()] {
+            let (ld, s) = (curve.display_luminance(lw), curve.slope(lw));
+            let bound = ratio(ld, lw);
+            assert!(s > 0.0 && s <= bound * (1.0 + 1e-12), "slope {s} (bound {bound}) at {lw}");
+        }
+    }
+}
