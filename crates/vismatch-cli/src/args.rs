@@ -361,7 +361,8 @@ pub(crate) struct OperatorArgs {
     #[arg(long, value_enum, value_name = "RULE")]
     pub(crate) veil_norm: Option<VeilNormArg>,
     /// Evaluate every pixel's tone mapping exactly instead of from a table (slower; the table's
-    /// relative error is below 7e-4).
+    /// relative error is below 7e-4; a picture smaller than the table, 256 entries an octave of
+    /// its range, is mapped exactly anyway).
     #[arg(long)]
     pub(crate) map_exact: bool,
     /// Loss of acuity in the dark (paper §5.3).

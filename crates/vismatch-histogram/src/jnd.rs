@@ -109,10 +109,16 @@ struct Index {
 impl Index {
     fn new(keys: &[f64], lo: f64, hi: f64) -> Self {
         let cells = (2 * keys.len()).clamp(1, MAX_BINS);
+        // One sweep: the edges rise with c (rounding keeps that), so the count of keys at or
+        // below an edge only grows; a binary search per edge was a sixth of a small run.
+        let mut below = 0;
         let first = (0..=cells)
             .map(|c| {
                 let key = lo + (hi - lo) * index_f64(c) / bins_f64(cells);
-                keys.partition_point(|&k| k <= key).saturating_sub(1)
+                while below < keys.len() && keys[below] <= key {
+                    below += 1;
+                }
+                below.saturating_sub(1)
             })
             .collect();
         Self { lo, hi, first }

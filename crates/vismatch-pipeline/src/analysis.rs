@@ -430,7 +430,11 @@ mod tests {
             clip: crate::plan::GamutClip::TowardGrey(lum_out),
         };
         let lazy = std::sync::OnceLock::new();
-        f(&|| lazy.get_or_init(|| PixelMap::new(&mapping, &display, coef.iter().sum(), &output)));
+        f(&|| {
+            lazy.get_or_init(|| {
+                PixelMap::new(&mapping, &display, coef.iter().sum(), &output, 1 << 20)
+            })
+        });
     }
 
     fn px(a: &Array3<f32>, x: usize, y: usize) -> [f32; 3] {

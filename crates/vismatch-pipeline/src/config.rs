@@ -205,7 +205,9 @@ pub struct Config {
     /// [`VeilNormRule::Centre`] in the paper mode, [`VeilNormRule::Eq9`] in the pcond mode.
     pub veil_norm: Option<VeilNormRule>,
     /// Evaluate each pixel's tone-mapping multiplier exactly (a logarithm and an exponential
-    /// per pixel) instead of from the table of [`crate::lut`] (relative error ≤ 7·10⁻⁴).
+    /// per pixel) instead of from the table of [`crate::lut`] (relative error ≤ 7·10⁻⁴). A
+    /// picture with no more pixels than the table has entries (2⁸ an octave of its range) is
+    /// mapped exactly either way ([`crate::lut::PixelScale::for_picture`]).
     pub map_exact: bool,
     /// Loss of acuity (§5.3, eq 15).
     pub acuity: Effect,

@@ -8,8 +8,9 @@
 //! for one multiply-add, and stays monotonic (interpolating a monotonic function linearly
 //! does). Its error: about 10⁻⁵ relative on a smooth curve, and up to 7·10⁻⁴ where an
 //! entry straddles a bin edge at which the log-log slope jumps by 0.8 (both measured in the
-//! tests below); an 8-bit sRGB step is 4·10⁻³ at white and larger below. Hand-written: no
-//! crate tabulates a function by float bits.
+//! tests below); an 8-bit sRGB step is 4·10⁻³ at white and larger below. A picture with no more
+//! pixels than the table would have entries is mapped exactly ([`PixelScale::for_picture`]).
+//! Hand-written: no crate tabulates a function by float bits.
 
 use crate::mapping::Mapping;
 use vismatch_core::cast::to_f32;
@@ -81,6 +82,30 @@ impl PixelScale {
         }
     }
 
+    /// [`PixelScale::new`] for a picture of `pixels` pixels: the table only where it has fewer
+    /// entries than the picture has pixels. Building it evaluates the mapping once an entry,
+    /// 2⁸ an octave (3 400 for four decades), so on a smaller picture the exact evaluation,
+    /// the reference, is the cheaper as well (a quarter of a 16×16 run went into tables).
+    #[must_use]
+    pub fn for_picture(
+        mapping: &Mapping,
+        display: &DisplayRange,
+        k: f64,
+        exact: bool,
+        pixels: usize,
+    ) -> Self {
+        let entries = match mapping {
+            Mapping::Histogram(c) => Table::entries(c.bw_min().exp(), c.bw_max().exp()),
+            Mapping::Jnd(c) => {
+                let [lo, hi] = c.world_range();
+                Table::entries(lo, hi)
+            }
+            _ => None,
+        };
+        let exact = exact || entries.is_some_and(|n| pixels <= n);
+        Self::new(mapping, display, k, exact)
+    }
+
     /// The multiplier of a pixel of luminance `l` cd/m²: finite, ≥ 0. (Always inlined: it
     /// is the map pass's inner step.)
     #[inline(always)]
@@ -139,15 +164,24 @@ impl Table {
     /// Tabulates `f` over [lo, hi] (cd/m²); `None` when the range is not a finite positive
     /// interval of normal f32 values.
     fn new(f: impl Fn(f64) -> f64, lo: f64, hi: f64, k: f64, ends: (f32, f32)) -> Option<Self> {
+        let [base, last] = Self::keys(lo, hi)?;
+        let entries =
+            (base..=last).map(|key| to_f32(f(f64::from(f32::from_bits(key << SHIFT))))).collect();
+        Some(Self { lo: to_f32(lo), hi: to_f32(hi), base, entries, k, ends })
+    }
+
+    /// The first and last index keys of the table over [lo, hi]; `None` as for [`Table::new`].
+    fn keys(lo: f64, hi: f64) -> Option<[u32; 2]> {
         let (lo32, hi32) = (to_f32(lo), to_f32(hi));
         if !(lo32.is_normal() && hi32.is_normal() && lo32 > 0.0 && hi32 > lo32) {
             return None;
         }
-        let base = lo32.to_bits() >> SHIFT;
-        let last = (hi32.to_bits() >> SHIFT) + 1;
-        let entries =
-            (base..=last).map(|key| to_f32(f(f64::from(f32::from_bits(key << SHIFT))))).collect();
-        Some(Self { lo: lo32, hi: hi32, base, entries, k, ends })
+        Some([lo32.to_bits() >> SHIFT, (hi32.to_bits() >> SHIFT) + 1])
+    }
+
+    /// How many entries the table over [lo, hi] holds, if it can be built.
+    fn entries(lo: f64, hi: f64) -> Option<usize> {
+        Self::keys(lo, hi).and_then(|[base, last]| usize::try_from(last - base + 1).ok())
     }
 
     /// The display-relative value v of luminance `l` (the table's end values beyond it; NaN
@@ -248,5 +282,29 @@ mod tests {
                 assert_eq!(m.to_bits(), scale.get(l).to_bits(), "at {l}");
             }
         }
+    }
+
+    /// A picture no larger than the table is mapped exactly (the table would cost more than
+    /// the picture), a larger one from the table; the linear operator's constant multiplier
+    /// is kept at any size, and `exact` is honoured at any size.
+    #[test]
+    fn a_picture_smaller_than_the_table_is_mapped_exactly() {
+        use vismatch_histogram::{JndPreserving, LinearOperator};
+        let display = DisplayRange::default();
+        let ratio = vismatch_tvi::ceiling_ratio;
+        let jnd = JndPreserving::new(1.0, [1e-2, 1e2], &display, &ratio).expect("curve");
+        let mapping = Mapping::Jnd(Box::new(jnd));
+        let entries = Table::entries(1e-2, 1e2).expect("entries");
+        // Four decades, 13.3 octaves of 256 entries.
+        assert!((3390..=3420).contains(&entries), "{entries} entries");
+        let pick =
+            |pixels, exact| PixelScale::for_picture(&mapping, &display, 179.0, exact, pixels);
+        assert!(matches!(pick(16 * 16, false), PixelScale::Exact { .. }));
+        assert!(matches!(pick(entries, false), PixelScale::Exact { .. }));
+        assert!(matches!(pick(entries + 1, false), PixelScale::Table(_)));
+        assert!(matches!(pick(1 << 20, true), PixelScale::Exact { .. }));
+        let linear = Mapping::Linear(LinearOperator::with_scale(1.0, &display).expect("op"));
+        let small = PixelScale::for_picture(&linear, &display, 179.0, false, 4);
+        assert!(matches!(small, PixelScale::Constant(_)));
     }
 }

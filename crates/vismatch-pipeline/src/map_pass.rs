@@ -98,7 +98,9 @@ pub(crate) fn stage(
     exact: bool,
 ) -> Result<(Array3<f32>, f64), PipelineError> {
     let t = Instant::now();
-    let scale = PixelScale::new(mapping, &plan.display, plan.white_luminance(), exact);
+    let pixels = plan.width * plan.height;
+    let scale =
+        PixelScale::for_picture(mapping, &plan.display, plan.white_luminance(), exact, pixels);
     let (mut pixels, deferred) = picture.into_parts()?;
     let pending = Pending { blur: deferred.blur.as_ref(), color: deferred.color.as_ref() };
     map_picture(&mut pixels, &pending, census::coef_f32(plan.coef), &scale, &plan.output);
@@ -144,15 +146,17 @@ pub(crate) struct PixelMap {
 }
 
 impl PixelMap {
-    /// `mapping` on `display` to `output`, for a picture whose raw white is `white` cd/m².
+    /// `mapping` on `display` to `output`, for a picture of `pixels` pixels whose raw white is
+    /// `white` cd/m² (tabulated as the map pass tabulates it: [`PixelScale::for_picture`]).
     pub(crate) fn new(
         mapping: &Mapping,
         display: &DisplayRange,
         white: f64,
         output: &OutputSpace,
+        pixels: usize,
     ) -> Self {
         PixelMap {
-            scale: PixelScale::new(mapping, display, white, false),
+            scale: PixelScale::for_picture(mapping, display, white, false, pixels),
             mf: output.matrix.map(|r| r.map(to_f32)),
             clip: output.clip,
         }
