@@ -9,7 +9,9 @@
 //! first on every later run: commit it with the fix. (Issue 19: one failure of
 //! `linear_ceiling_picture_is_unchanged_by_scaling_the_world` was seen with failures not
 //! persisted, so its seed was lost; 43 000 further cases, 40 000 of them in one release run of
-//! 896 s, did not fail again.)
+//! 896 s, did not fail again. A later CI failure of a histogram property, the JND curve's
+//! slope at a table-piece boundary, did keep its seed: see
+//! `crates/vismatch-histogram/tests/ceilings_hold.proptest-regressions` and its fix.)
 
 use glam::DVec3;
 use ndarray::Array3;

@@ -210,8 +210,9 @@ fn built_within_a_needed_range_it_is_the_whole_curve_there_and_flat_beyond() {
 /// boundary between two display pieces, an ulp or two from either side. The lookups must find
 /// the piece that holds it: CI once found the next piece (its start an ulp above), whose
 /// derivative there was taken as 0, and the slope came out as 1/0 (the case below is that
-/// proptest failure, tests/ceilings_hold.proptest-regressions). Swept over anchors around it,
-/// and probed an ulp either side, the slope stays finite, positive and under its bound.
+/// proptest failure, kept in ceilings_hold.proptest-regressions beside this file). Swept over
+/// anchors around it, and probed an ulp either side, the slope stays finite, positive and under
+/// its bound; the old lookups fail the sweep.
 #[test]
 fn the_slope_at_a_piece_boundary_is_that_of_the_piece_holding_it() {
     let ratio = ceiling_ratio;
