@@ -79,6 +79,36 @@ impl Piece {
         let [c0, c1, c2] = self.c;
         c0 + s * (c1 + s * c2)
     }
+
+    /// The s in [0, 1] at which the piece rises by `r`.
+    fn solve(&self, r: f64) -> f64 {
+        let full = self.rise(1.0);
+        if r >= full {
+            return 1.0;
+        }
+        // Newton's method on the cubic, kept within a bracket where it changes sign.
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let mut s = (r / full).clamp(0.0, 1.0);
+        for _ in 0..16 {
+            let f = self.rise(s) - r;
+            if f == 0.0 {
+                break;
+            }
+            if f > 0.0 {
+                hi = s;
+            } else {
+                lo = s;
+            }
+            let next = s - f / (self.h * self.derivative(s));
+            let next = if next >= lo && next <= hi { next } else { 0.5 * (lo + hi) };
+            let done = (next - s).abs() <= 4.0 * f64::EPSILON;
+            s = next;
+            if done {
+                break;
+            }
+        }
+        s
+    }
 }
 
 /// J over [y_lo, y_hi], 0 at y_lo, as pieces in increasing y (and J).
@@ -309,38 +339,8 @@ impl Table {
             return (self.y_hi, 0.0);
         }
         let p = &self.pieces[self.by_j.find(&self.js, j)];
-        let s = Self::solve(p, j - p.j);
+        let s = p.solve(j - p.j);
         (p.y + s * p.h, p.derivative(s))
-    }
-
-    /// The s in [0, 1] at which piece `p` rises by `r`.
-    fn solve(p: &Piece, r: f64) -> f64 {
-        let full = p.rise(1.0);
-        if r >= full {
-            return 1.0;
-        }
-        // Newton's method on the cubic, kept within a bracket where it changes sign.
-        let (mut lo, mut hi) = (0.0, 1.0);
-        let mut s = (r / full).clamp(0.0, 1.0);
-        for _ in 0..16 {
-            let f = p.rise(s) - r;
-            if f == 0.0 {
-                break;
-            }
-            if f > 0.0 {
-                hi = s;
-            } else {
-                lo = s;
-            }
-            let next = s - f / (p.h * p.derivative(s));
-            let next = if next >= lo && next <= hi { next } else { 0.5 * (lo + hi) };
-            let done = (next - s).abs() <= 4.0 * f64::EPSILON;
-            s = next;
-            if done {
-                break;
-            }
-        }
-        s
     }
 }
 

@@ -205,7 +205,7 @@ impl EffectContext<'_> {
     /// The output path to 8-bit sRGB for `mapping` (whatever the run's own target).
     pub(crate) fn srgb(&self, mapping: &Mapping) -> PixelMap {
         let p = self.plan;
-        PixelMap::new(mapping, &p.display, p.white_luminance(), &p.srgb, p.width * p.height)
+        PixelMap::new(mapping, &p.display, p.white_luminance(), &p.srgb, p.pixels())
     }
 
     /// The output path to 8-bit sRGB of the curve `made`, made once.

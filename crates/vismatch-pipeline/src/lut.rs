@@ -59,8 +59,8 @@ impl PixelScale {
             Mapping::Black => PixelScale::Constant(0.0),
             // v = scale · Lw / Ldmax: m = scale · k / Ldmax for every pixel.
             Mapping::Linear(op) if !exact => PixelScale::Constant(to_f32(op.scale() * k / ld.1)),
-            Mapping::Histogram(c) if !exact => {
-                let (lo, hi) = (c.bw_min().exp(), c.bw_max().exp());
+            Mapping::Histogram(_) if !exact => {
+                let [lo, hi] = tabulated_range(mapping).unwrap_or_default();
                 let v = |lw: f64| mapping.display_value(lw, ld.0, ld.1).max(0.0);
                 // Below the histogram's floor the curve gives Ldmin (black), above its top Ldmax.
                 match Table::new(v, lo, hi, k, (0.0, 1.0)) {
@@ -68,8 +68,8 @@ impl PixelScale {
                     None => PixelScale::Exact { mapping: mapping.clone(), ld, k },
                 }
             }
-            Mapping::Jnd(c) if !exact => {
-                let [lo, hi] = c.world_range();
+            Mapping::Jnd(_) if !exact => {
+                let [lo, hi] = tabulated_range(mapping).unwrap_or_default();
                 let v = |lw: f64| mapping.display_value(lw, ld.0, ld.1).max(0.0);
                 // The curve is flat beyond its world range: its end values.
                 let ends = (to_f32(v(lo)), to_f32(v(hi)));
@@ -94,14 +94,7 @@ impl PixelScale {
         exact: bool,
         pixels: usize,
     ) -> Self {
-        let entries = match mapping {
-            Mapping::Histogram(c) => Table::entries(c.bw_min().exp(), c.bw_max().exp()),
-            Mapping::Jnd(c) => {
-                let [lo, hi] = c.world_range();
-                Table::entries(lo, hi)
-            }
-            _ => None,
-        };
+        let entries = tabulated_range(mapping).and_then(|[lo, hi]| Table::entries(lo, hi));
         let exact = exact || entries.is_some_and(|n| pixels <= n);
         Self::new(mapping, display, k, exact)
     }
@@ -144,6 +137,16 @@ impl PixelScale {
                 }
             }
         }
+    }
+}
+
+/// The world range (cd/m²) over which [`PixelScale::new`] tabulates `mapping`: the histogram's
+/// bounds or the JND curve's world range; `None` for mappings it does not tabulate.
+fn tabulated_range(mapping: &Mapping) -> Option<[f64; 2]> {
+    match mapping {
+        Mapping::Histogram(c) => Some([c.bw_min().exp(), c.bw_max().exp()]),
+        Mapping::Jnd(c) => Some(c.world_range()),
+        _ => None,
     }
 }
 

@@ -98,9 +98,13 @@ pub(crate) fn stage(
     exact: bool,
 ) -> Result<(Array3<f32>, f64), PipelineError> {
     let t = Instant::now();
-    let pixels = plan.width * plan.height;
-    let scale =
-        PixelScale::for_picture(mapping, &plan.display, plan.white_luminance(), exact, pixels);
+    let scale = PixelScale::for_picture(
+        mapping,
+        &plan.display,
+        plan.white_luminance(),
+        exact,
+        plan.pixels(),
+    );
     let (mut pixels, deferred) = picture.into_parts()?;
     let pending = Pending { blur: deferred.blur.as_ref(), color: deferred.color.as_ref() };
     map_picture(&mut pixels, &pending, census::coef_f32(plan.coef), &scale, &plan.output);

@@ -141,6 +141,12 @@ impl Plan {
         })
     }
 
+    /// The picture's pixel count, width × height.
+    #[must_use]
+    pub fn pixels(&self) -> usize {
+        self.width * self.height
+    }
+
     /// cd/m² per raw unit of a white (R = G = B) or Y value.
     pub fn white_luminance(&self) -> f64 {
         coef_norm(self.coef)
