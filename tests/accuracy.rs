@@ -115,9 +115,10 @@ fn exact_gaussian_acuity_matches_the_mip_map_within_the_measured_bound() {
     // 2.2). The acuity loss itself is p99 10, max 11 with the exact Gaussian (against
     // --acuity off) and p99 14, max 17 with the mip-map. The mip-map is the paper's
     // approximation, not a rounding of the reference: its kernel has about √3 times the box's
-    // σ and depends on each pixel's place on the level grid (crates/vismatch-acuity
-    // tests/exact.rs), so on texture at the resolution limit it removes more contrast than the
-    // reference, by up to about as much again. The bounds are the measured figures plus one.
+    // σ and depends on each pixel's place on the level grid
+    // (crates/vismatch-acuity/tests/exact.rs), so on texture at the resolution limit it
+    // removes more contrast than the reference, by up to about as much again. The bounds are
+    // the measured figures plus one.
     assert!(p99 <= 10, "99th percentile difference {p99} code values");
     assert!(worst <= 14, "largest difference {worst} code values");
     assert!(worst > 0, "--acuity-exact reaches the filter");

@@ -21,8 +21,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use syn::visit::{self, Visit};
 
-/// Where a reference is written: the module the source text is (`operator`, or
-/// `operator::stages` for a nested module's file) and the line in it.
+/// Where a reference is written: the module the source text is (`census`, or `a::b` for a
+/// nested module's file) and the line in it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Site {
     pub(crate) source: String,

@@ -9,6 +9,7 @@ mod auto_scenes;
 mod bad_files;
 mod cli;
 mod corpus;
+mod docs_paths;
 mod hard_cases;
 mod hdr;
 mod human;

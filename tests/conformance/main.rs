@@ -5,9 +5,9 @@
 //! with the same options; the test compares their mappings (`-x`), their pictures and their
 //! headers, and fails when a figure exceeds its tolerance ([`tolerance::for_case`], each with
 //! its reason). A second test runs both on malformed input and checks that vismatch fails as
-//! DESIGN.md §3 says. The measured table goes to `target/conformance/` and, with
-//! `VISMATCH_UPDATE_COMPAT_DOC=1`, into docs/pcond-compat.md. A third, [`golden`], hashes every
-//! output of the corpus and the scenes against tests/data/golden/hashes.tsv. A fourth,
+//! docs/robustness.md ("The rules") says. The measured table goes to `target/conformance/`
+//! and, with `VISMATCH_UPDATE_COMPAT_DOC=1`, into docs/pcond-compat.md. A third, [`golden`],
+//! hashes every output of the corpus and the scenes against tests/data/golden/hashes.tsv. A fourth,
 //! [`radiance_px`], runs RADIANCE's own regression test of `pcond -h` on its own test picture
 //! when `VISMATCH_RADIANCE_TEST_PX` points at RADIANCE's test/px folder.
 //!

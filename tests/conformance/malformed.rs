@@ -1,4 +1,4 @@
-//! pcond and `vismatch pcond` on malformed input: vismatch must fail as DESIGN.md §3 says
+//! pcond and `vismatch pcond` on malformed input: vismatch must fail as docs/robustness.md says
 //! (exit 2, one line naming the file, the existing output left as it was); pcond's
 //! behaviour is recorded beside it.
 

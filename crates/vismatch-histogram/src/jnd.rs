@@ -26,7 +26,7 @@
 //! J'w/J'd is at most the exact ΔLt(Ld)/ΔLt(Lw) wherever that bound on the error holds: for a
 //! model smooth between finitely many steps, such as Table 1, everywhere, up to float rounding.
 //! The scaling costs at most ε of the slope; against a Simpson reference the curve keeps the JND
-//! count so that Ld is within 1.1·10⁻⁸ of exact (tests/jnd.rs), under f32 rounding.
+//! count so that Ld is within 1.1·10⁻⁸ of exact (this crate's tests/jnd.rs), under f32 rounding.
 
 use crate::ceiling::checked_ratio;
 use crate::histogram::{bin_index, index_f64};
@@ -406,8 +406,8 @@ impl JndPreserving {
     /// widened to hold the log-average, within `world_range`) and flat beyond. The world table
     /// is laid out as for the whole `world_range` and only its first pieces (about 0.5 in ln L
     /// each) that meet `needed` are built, so within them the curve is the whole range's up to
-    /// the rounding of J's running sum (about 10⁻¹⁶ relative; tests/jnd.rs). The cost is in the
-    /// pieces: the scotopic end, 10⁻⁹-10⁻⁴ cd/m², takes most of them.
+    /// the rounding of J's running sum (about 10⁻¹⁶ relative; this crate's tests/jnd.rs). The
+    /// cost is in the pieces: the scotopic end, 10⁻⁹-10⁻⁴ cd/m², takes most of them.
     ///
     /// Errors: as [`JndPreserving::new`], and a `needed` range that is not finite and positive.
     pub fn within(

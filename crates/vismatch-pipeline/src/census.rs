@@ -205,7 +205,7 @@ pub(crate) fn pixel_luminance(px: [f32; 3], c: [f32; 3]) -> f32 {
 /// top 16 bits of their order key, which gives the bucket holding each wanted rank; a second
 /// counts, within those buckets only, by the low 16 bits, which gives the value itself. Two
 /// parallel passes, no copy of the buffer, and exactly the value a sort would put at that rank.
-/// Buffers of fewer than [`SORT_BELOW`] values are sorted instead (a copy of their keys): the
+/// Buffers of fewer than 2¹⁴ values (`SORT_BELOW`) are sorted instead (a copy of their keys): the
 /// same values, without zeroing and scanning the 2¹⁶-bucket histograms.
 pub fn stats(lum: &[f32]) -> LuminanceStats {
     if lum.is_empty() {

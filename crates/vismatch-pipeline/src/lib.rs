@@ -11,8 +11,8 @@
 //! [`census`] (bad-pixel repair and luminance statistics) and [`display`]
 //! (colour conversion and gamut clipping). [`analysis`] holds the thresholds by
 //! which `auto` decides each human-vision effect from the change it would make
-//! to the 8-bit output (docs/auto-effects.md); [`effects`] the decisions' shape
-//! and pcond's own rules.
+//! to the 8-bit output (docs/auto-effects.md); [`decision`] the decisions' shape,
+//! and [`pcond_rules`] pcond's own rules.
 //!
 //! Sequences (docs/sequences.md): [`run_adapted`] maps a frame with its adaptation state from
 //! [`temporal`] (the eye's time course, or ran2tiff's moving histogram under pcond's rules);

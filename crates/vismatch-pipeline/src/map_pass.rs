@@ -1,7 +1,8 @@
 //! The map pass (DESIGN §1.10-1.12): each pixel's luminance to its display value, the colour
 //! conversion to the output's primaries and the gamut clip, in one pass over the picture with
 //! the pending per-pixel effects (the mip-map blur of eq 15, the colour loss of eq 13) fused
-//! in. [`PixelMap`] is the same path for one pixel, which the scene analysis predicts through.
+//! in. `PixelMap` (crate-private) is the same path for one pixel, which the scene analysis
+//! predicts through.
 
 use crate::census;
 use crate::display;
@@ -35,7 +36,7 @@ pub struct Pending<'a, 'p> {
 
 /// The map pass with the pending effects fused in: for each pixel, the blur sampled
 /// ([`AcuityBlur::pixel`]), the colour loss ([`MesopicPass::pixel`]), its luminance
-/// ([`crate::census::pixel_luminance`], `c` the coefficients as f32) and the mapping to
+/// (as [`crate::census::luminances`] computes it, `c` the coefficients as f32) and the mapping to
 /// `output` ([`PixelScale`] for the multiplier), one read and one write of the picture instead
 /// of one per effect. Each step is the stage crate's own per-pixel function, so the output is
 /// bit for bit that of writing each effect into the picture and then mapping it (tested). Rows
