@@ -402,3 +402,178 @@ fn pcond_reads_standard_input() {
     assert!(err.contains("-i reads its data from standard input"), "{err}");
     assert_eq!(err.lines().count(), 1, "one line: {err}");
 }
+
+/// The stderr of a failed run, and its exit code.
+fn failure(cmd: &mut assert_cmd::Command) -> (Option<i32>, String) {
+    let o = cmd.output().expect("runs");
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+/// r26: `--out-dir` (the main command and `vismatch smooth`) and `--effect-maps` make their
+/// folder and its parents, as README's own `vismatch frames/*.hdr --out-dir out` expects; a
+/// file in the way is named, and nothing is written.
+#[test]
+fn r26_output_folders_are_made_when_missing() {
+    let d = tempfile::tempdir().unwrap();
+    let a = write_hdr(d.path(), "a.hdr", &window_scene(48, 36, 20.0, 5000.0), Some(VIEW));
+    let b = write_hdr(d.path(), "b.hdr", &window_scene(48, 36, 2.0, 800.0), Some(VIEW));
+    let out = d.path().join("new/sub");
+    vismatch().arg(&a).arg(&b).arg("--out-dir").arg(&out).arg("--quiet").assert().success();
+    for stem in ["a", "b"] {
+        let png = out.join(format!("{stem}.png"));
+        assert!(std::fs::metadata(&png).is_ok_and(|m| m.len() > 100), "{} written", png.display());
+    }
+    let maps = d.path().join("maps/of/a");
+    vismatch()
+        .arg(&a)
+        .arg("-o")
+        .arg(d.path().join("a.png"))
+        .arg("--effect-maps")
+        .arg(&maps)
+        .assert()
+        .success();
+    assert!(std::fs::read_dir(&maps).unwrap().count() > 0, "the effect maps are written");
+    let measured = d.path().join("a.json");
+    vismatch().arg("histogram").arg(&a).arg("-o").arg(&measured).assert().success();
+    let state = d.path().join("new2");
+    vismatch().arg("smooth").arg(&measured).arg("--out-dir").arg(&state).assert().success();
+    assert!(state.join("a.json").is_file(), "smooth writes its state into the new folder");
+
+    // A file where the folder should be, or where one of its parents should be.
+    let blocker = d.path().join("blocker");
+    std::fs::write(&blocker, "kept").unwrap();
+    let inside = blocker.join("sub");
+    let c = d.path().join("c.png");
+    let runs: [(&str, Vec<&std::ffi::OsStr>); 4] = [
+        ("--out-dir", vec![a.as_os_str(), b.as_os_str(), "--out-dir".as_ref(), blocker.as_ref()]),
+        ("a parent", vec![a.as_os_str(), b.as_os_str(), "--out-dir".as_ref(), inside.as_ref()]),
+        (
+            "smooth",
+            vec!["smooth".as_ref(), measured.as_ref(), "--out-dir".as_ref(), blocker.as_ref()],
+        ),
+        (
+            "--effect-maps",
+            vec![
+                a.as_os_str(),
+                "-o".as_ref(),
+                c.as_ref(),
+                "--effect-maps".as_ref(),
+                blocker.as_ref(),
+            ],
+        ),
+    ];
+    for (what, args) in runs {
+        let (code, err) = failure(vismatch().args(&args));
+        assert_eq!(code, Some(3), "{what}: an output error: {err}");
+        assert_eq!(
+            err,
+            format!("vismatch: error: {}: exists and is not a directory\n", blocker.display()),
+            "{what}: the file in the way is named"
+        );
+    }
+    assert_eq!(std::fs::read_to_string(&blocker).unwrap(), "kept", "the file is untouched");
+    assert!(!c.exists(), "no picture before the folder is made");
+
+    // A folder the system will not make says why (here, /sys takes no new entries; run as a
+    // user, a folder without write permission does the same).
+    let denied = if std::path::Path::new("/sys/kernel").is_dir() {
+        std::path::PathBuf::from("/sys/vismatch-r26/out")
+    } else {
+        return;
+    };
+    let (code, err) = failure(vismatch().arg(&a).arg("--out-dir").arg(&denied));
+    assert_eq!(code, Some(3), "an output error: {err}");
+    let start = format!("vismatch: error: {}: cannot create the directory: ", denied.display());
+    assert!(err.starts_with(&start) && err.lines().count() == 1, "says why, on one line: {err}");
+}
+
+/// What bash's completion function offers for the words typed so far (the last one being
+/// completed), with `vismatch completions bash` loaded.
+fn bash_completes(script: &std::path::Path, words: &[&str]) -> Vec<String> {
+    let body = format!(
+        "source {}\nCOMP_WORDS=({})\nCOMP_CWORD=$(( ${{#COMP_WORDS[@]}} - 1 ))\n\
+         COMP_LINE=\"${{COMP_WORDS[*]}}\"\nCOMP_POINT=${{#COMP_LINE}}\n\
+         _vismatch vismatch \"${{COMP_WORDS[COMP_CWORD]}}\" \"${{COMP_WORDS[COMP_CWORD-1]}}\" 2>/dev/null\n\
+         printf '%s\\n' \"${{COMPREPLY[@]}}\"\n",
+        script.display(),
+        words.iter().map(|w| format!("'{w}'")).collect::<Vec<_>>().join(" ")
+    );
+    let o = std::process::Command::new("bash").arg("-c").arg(body).output().expect("bash runs");
+    String::from_utf8_lossy(&o.stdout).lines().map(str::to_string).collect()
+}
+
+/// r26: completions for every shell and the man page come from the argument definitions, and
+/// cover each subcommand.
+#[test]
+fn r26_completions_and_the_man_page_cover_every_subcommand() {
+    let d = tempfile::tempdir().unwrap();
+    for shell in ["bash", "zsh", "fish", "powershell", "elvish"] {
+        let o = vismatch().args(["completions", shell]).output().unwrap();
+        assert!(o.status.success(), "{shell}: {}", String::from_utf8_lossy(&o.stderr));
+        let text = String::from_utf8_lossy(&o.stdout);
+        for option in ["display-max", "fps", "veil-opening", "tau-cone"] {
+            assert!(text.contains(option), "{shell}'s script knows --{option}");
+        }
+    }
+    let (code, err) = failure(vismatch().args(["completions", "tcsh"]));
+    assert_eq!(code, Some(1), "an unknown shell is a bad argument: {err}");
+    assert!(err.starts_with("vismatch: error: ") && err.lines().count() == 1, "{err}");
+
+    let script = d.path().join("vismatch.bash");
+    std::fs::write(&script, vismatch().args(["completions", "bash"]).output().unwrap().stdout)
+        .unwrap();
+    for (words, expected) in [
+        (&["vismatch", "in.hdr", "--display-m"][..], "--display-max"),
+        (&["vismatch", "pcond", "--veil"][..], "--veil-opening"),
+        (&["vismatch", "pcond", "-"][..], "-u"),
+        (&["vismatch", "histogram", "--lay"][..], "--layer"),
+        (&["vismatch", "smooth", "--tau-c"][..], "--tau-cone"),
+        (&["vismatch", "complet"][..], "completions"),
+        (&["vismatch", "completions", "fi"][..], "fish"),
+    ] {
+        let offered = bash_completes(&script, words);
+        assert!(offered.iter().any(|w| w == expected), "{words:?} offers {expected}: {offered:?}");
+    }
+
+    let o = vismatch().arg("man").output().unwrap();
+    assert!(o.status.success(), "man: {}", String::from_utf8_lossy(&o.stderr));
+    let page = d.path().join("vismatch.1");
+    std::fs::write(&page, &o.stdout).unwrap();
+    let rendered = std::process::Command::new("man")
+        .arg("-l")
+        .arg(&page)
+        .env("MANWIDTH", "100")
+        .env("MANPAGER", "cat")
+        .env("PAGER", "cat")
+        .output();
+    let Ok(rendered) = rendered else {
+        assert!(std::env::var_os("CI").is_none(), "CI must have man (apt-get install man-db)");
+        eprintln!("SKIPPED: rendering the man page (apt-get install man-db)");
+        return;
+    };
+    assert!(
+        rendered.status.success(),
+        "man -l renders: {}",
+        String::from_utf8_lossy(&rendered.stderr)
+    );
+    // Text for a terminal may carry overstrikes (`X\bX` bold, `_\bX` underlined): each
+    // character followed by a backspace is dropped with it.
+    let raw: Vec<char> = String::from_utf8_lossy(&rendered.stdout).chars().collect();
+    let text: String = raw
+        .iter()
+        .enumerate()
+        .filter(|&(i, &c)| c != '\u{8}' && raw.get(i + 1) != Some(&'\u{8}'))
+        .map(|(_, &c)| c)
+        .collect();
+    for expected in [
+        "VISMATCH PCOND",
+        "VISMATCH HISTOGRAM",
+        "VISMATCH SMOOTH",
+        "VISMATCH COMPLETIONS",
+        "--display-max",
+        "--veil-opening",
+        "--tau-cone",
+    ] {
+        assert!(text.contains(expected), "the page renders {expected}:\n{text}");
+    }
+}

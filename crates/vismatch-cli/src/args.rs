@@ -196,7 +196,7 @@ impl InputArgs {
 ///
 /// Also: `vismatch pcond ...` (pcond's own syntax), and the render-farm steps of a sequence,
 /// `vismatch histogram IN -o F.json` and `vismatch smooth F.json... --out-dir S`
-/// (docs/sequences.md).
+/// (docs/sequences.md); `vismatch completions SHELL` and `vismatch man`.
 #[derive(Debug, Parser)]
 #[command(
     name = "vismatch",
@@ -222,7 +222,8 @@ pub(crate) struct LowArgs {
     pub(crate) format: Option<FormatArg>,
     #[command(flatten)]
     pub(crate) input: InputArgs,
-    /// Write each input to DIR/<stem>.<ext> (many pictures, a few at a time).
+    /// Write each input to DIR/<stem>.<ext> (many pictures, a few at a time); DIR and its
+    /// parents are made when missing.
     #[arg(long, value_name = "DIR")]
     pub(crate) out_dir: Option<PathBuf>,
     /// The extension, so the format, of --out-dir's outputs.
@@ -279,8 +280,8 @@ pub(crate) struct LowArgs {
     /// ceiling, the tone curve, each effect's decision and map, timings, and the JSON report.
     #[arg(long, value_name = "PATH.html")]
     pub(crate) report: Option<PathBuf>,
-    /// Write the effects' maps on the foveal grid (adaptation, veil, acuity, colour) into DIR,
-    /// each as PFM (the numbers) and PNG (false colour with a legend).
+    /// Write the effects' maps on the foveal grid (adaptation, veil, acuity, colour) into DIR
+    /// (made when missing), each as PFM (the numbers) and PNG (false colour with a legend).
     #[arg(long, value_name = "DIR")]
     pub(crate) effect_maps: Option<PathBuf>,
     /// Report on named targets: a JSON list of {"name": ..., "rect": [x, y, width, height]}

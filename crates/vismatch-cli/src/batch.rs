@@ -4,7 +4,7 @@
 
 use crate::args::{HiArgs, SequenceOptions};
 use crate::sequence::{self, AdaptationFile};
-use crate::{check_output_dir, read_input, render, Failure, Frame};
+use crate::{check_output_dir, ensure_dir, read_input, render, Failure, Frame};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -119,9 +119,6 @@ impl Chain {
 
 /// `vismatch IN... --out-dir DIR`: each input to DIR/<stem>.<ext>.
 pub(crate) fn run(hi: &HiArgs, dir: &Path, command_line: &str) -> Result<(), Failure> {
-    if !dir.is_dir() {
-        return Err(Failure::Output(format!("{}: cannot write: not a directory", dir.display())));
-    }
     let ext = hi.format_ext();
     let mut stems = std::collections::HashMap::new();
     let mut items = Vec::new();
@@ -138,6 +135,7 @@ pub(crate) fn run(hi: &HiArgs, dir: &Path, command_line: &str) -> Result<(), Fai
         let json = hi.batch.reports.then(|| dir.join(format!("{stem}.json")));
         items.push(Item { input: input.clone(), output: dir.join(format!("{stem}.{ext}")), json });
     }
+    ensure_dir(dir)?;
     check_output_dir(&items[0].output)?;
     let start = Instant::now();
     let target =

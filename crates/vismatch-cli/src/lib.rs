@@ -9,6 +9,7 @@
 
 mod args;
 mod batch;
+mod generate;
 mod pcond;
 mod sequence;
 
@@ -103,6 +104,13 @@ where
     if argv.get(1).is_some_and(|a| a == "histogram" || a == "smooth") {
         return finish(sequence::main(&argv));
     }
+    // Shell completions and the man page, from the argument definitions.
+    if argv.get(1).is_some_and(|a| a == "completions") {
+        return finish(generate::completions(&argv));
+    }
+    if argv.get(1).is_some_and(|a| a == "man") {
+        return finish(generate::man(&argv));
+    }
     let command_line = argv.iter().map(|a| a.to_string_lossy()).collect::<Vec<_>>().join(" ");
     let low = match LowArgs::try_parse_from(&argv) {
         Ok(a) => a,
@@ -163,6 +171,26 @@ fn check_output_dir(path: &Path) -> Result<(), Failure> {
         })?;
     }
     Ok(())
+}
+
+/// Make an output folder and its parents when missing (`--out-dir`, `vismatch smooth
+/// --out-dir`, `--effect-maps`), before anything is written into it. A file in the way, or a
+/// folder that cannot be made (permission, read-only file system), is an output error that
+/// names it.
+pub(crate) fn ensure_dir(dir: &Path) -> Result<(), Failure> {
+    // The nearest part of the path that exists must be a folder: a file there is named as
+    // what is in the way, not reported as the OS's "Not a directory" for the whole path.
+    if let Some(existing) = dir.ancestors().find(|a| !a.as_os_str().is_empty() && a.exists()) {
+        if !existing.is_dir() {
+            return Err(Failure::Output(format!(
+                "{}: exists and is not a directory",
+                existing.display()
+            )));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::Output(format!("{}: cannot create the directory: {e}", dir.display()))
+    })
 }
 
 /// Write text to `path` atomically ([`vismatch_io::write_file_atomically`]: beside it, then
@@ -246,6 +274,9 @@ fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
             let outputs = output.into_iter().chain(hi.map.as_deref()).chain(hi.json.as_deref());
             for p in outputs.chain(hi.maps.each().map(PathBuf::as_path)) {
                 check_output_dir(p)?;
+            }
+            if let Some(dir) = &hi.effect_maps {
+                ensure_dir(dir)?;
             }
             if output.is_none() && std::io::stdout().is_terminal() {
                 return Err(Failure::Output(
@@ -521,9 +552,6 @@ fn write_effect_maps(
     dir: &Path,
     m: &vismatch_pipeline::insight::EffectMaps,
 ) -> Result<(), Failure> {
-    if !dir.is_dir() {
-        return Err(Failure::Output(format!("{}: not a directory", dir.display())));
-    }
     for (stem, _, values, scale) in vismatch_report::maps(m) {
         let (w, h) = (m.width, m.height);
         let numbers = ndarray::Array3::from_shape_fn((h, w, 3), |(y, x, _)| {

@@ -128,6 +128,83 @@ pub(crate) enum Parsed {
     Help,
 }
 
+/// pcond's options as a clap command, for `vismatch pcond --help`, the shell completions and
+/// the man page only: pcond's syntax (`-h+`, toggles, options ending at the first file) is
+/// not clap's, so [`parse`] reads the arguments. The unit tests check that [`parse`] takes
+/// every option listed here.
+pub(crate) fn command() -> clap::Command {
+    use clap::{Arg, ArgAction, Command, ValueHint};
+    let toggle = |letter: char, what: &str| {
+        Arg::new(what.to_string())
+            .short(letter)
+            .action(ArgAction::SetTrue)
+            .help(format!("{what}: -{letter}+ on, -{letter}- off, -{letter} alone toggles"))
+    };
+    let value = |letter: char, name: &'static str, help: &'static str| {
+        Arg::new(name).short(letter).value_name(name).help(help)
+    };
+    Command::new("pcond")
+        .about(
+            "RADIANCE pcond's own command line: a RADIANCE picture out, to OUTPUT or standard \
+             output, so scripts can swap vismatch in for pcond (docs/pcond-compat.md)",
+        )
+        .override_usage(USAGE)
+        .disable_help_flag(true)
+        .disable_version_flag(true)
+        .arg(toggle('h', "human vision: acuity, veil, contrast sensitivity and colour"))
+        .arg(toggle('a', "acuity loss"))
+        .arg(toggle('v', "veiling glare"))
+        .arg(toggle('s', "human contrast sensitivity (the JND ceiling)"))
+        .arg(toggle('c', "mesopic colour loss"))
+        .arg(toggle('w', "centre-weighted histogram"))
+        .arg(toggle('l', "the linear operator"))
+        .arg(toggle('I', "a precomputed histogram on standard input"))
+        .arg(value('i', "FFRAC", "fixations on standard input (x y a line) taking this share"))
+        .arg(value('e', "EV", "exposure of the linear operator: +N/-N stops, or a multiplier"))
+        .arg(
+            Arg::new("PRIMARIES")
+                .short('p')
+                .num_args(8)
+                .value_names(["xr", "yr", "xg", "yg", "xb", "yb", "xw", "yw"])
+                .help("output primaries and white point (CIE xy)"),
+        )
+        .arg(value('u', "LDMAX", "display white, cd/m² (default 100)"))
+        .arg(value('d', "LDDYN", "display dynamic range, white over black (default 100)"))
+        .arg(
+            value('x', "MAPFILE", "write the mapping, world and display cd/m² a line")
+                .value_hint(ValueHint::FilePath),
+        )
+        .arg(
+            Arg::new("veil-opening")
+                .long("veil-opening")
+                .value_name("R")
+                .help("vismatch's: the veil sum's opening ratio (0 sums every pair)"),
+        )
+        .arg(
+            Arg::new("layer")
+                .long("layer")
+                .value_name("NAME")
+                .help("vismatch's: the OpenEXR layer to map"),
+        )
+        .arg(
+            Arg::new("help")
+                .long("help")
+                .action(ArgAction::Help)
+                .help("print this help (pcond has none)"),
+        )
+        .arg(
+            Arg::new("inpic")
+                .required(true)
+                .value_hint(ValueHint::FilePath)
+                .help("the RADIANCE, OpenEXR or PFM picture; - reads standard input"),
+        )
+        .arg(
+            Arg::new("outpic")
+                .value_hint(ValueHint::FilePath)
+                .help("the RADIANCE picture written; standard output without one, or -"),
+        )
+}
+
 /// A syntax error: the problem and pcond's usage line.
 fn usage(what: &str) -> String {
     format!("pcond: {what}; usage: {USAGE}")
@@ -503,7 +580,7 @@ pub(crate) fn main(args: &[OsString]) -> ExitCode {
     let parsed = parse(args);
     let result = match parsed {
         Ok(Parsed::Help) => {
-            println!("usage: {USAGE}");
+            println!("{}", command().name("vismatch pcond").render_help());
             return ExitCode::SUCCESS;
         }
         Ok(Parsed::Run(low)) => low.resolve().map_err(Failure::Usage).and_then(|hi| execute(&hi)),
@@ -598,6 +675,32 @@ mod tests {
 
     fn args(s: &str) -> Vec<OsString> {
         s.split_whitespace().map(OsString::from).collect()
+    }
+
+    /// The clap command that the help, completions and man page come from lists no option
+    /// the parser refuses, and misses none of pcond's letters the parser takes.
+    #[test]
+    fn the_documented_options_are_the_parsed_ones() {
+        let cmd = command();
+        let mut letters = String::new();
+        for a in cmd.get_arguments().filter(|a| a.get_id() != "help") {
+            let flag = match (a.get_short(), a.get_long()) {
+                (Some(c), _) => {
+                    letters.push(c);
+                    format!("-{c}")
+                }
+                (None, Some(l)) => format!("--{l}"),
+                (None, None) => continue,
+            };
+            let values = a.get_num_args().map_or(0, |n| n.min_values());
+            let line = match (values, a.get_action().takes_values()) {
+                (_, false) => format!("{flag}+ in.hdr"),
+                (0 | 1, true) => format!("{flag} 0.5 in.hdr"),
+                (n, true) => format!("{flag} {} in.hdr", vec!["0.3"; n].join(" ")),
+            };
+            assert!(parse(&args(&line)).is_ok(), "{line}: listed, so parsed");
+        }
+        assert_eq!(letters, "havscwlIiepudx", "every letter pcond takes, once");
     }
 
     fn low(s: &str) -> PcondArgs {

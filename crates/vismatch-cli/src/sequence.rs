@@ -12,7 +12,7 @@
 //! written in the shortest form that reads back to the same bits.
 
 use crate::args::{InputArgs, OperatorArgs, TemporalArgs};
-use crate::{chain, check_output_dir, read_input, write_atomic, Failure};
+use crate::{chain, check_output_dir, ensure_dir, read_input, write_atomic, Failure};
 use clap::Parser;
 use serde::{Deserialize, Serialize};
 use std::ffi::OsString;
@@ -281,7 +281,7 @@ pub(crate) fn write_file(path: &Path, file: &AdaptationFile) -> Result<(), Failu
 /// `vismatch histogram`: one frame's measurement for its sequence.
 #[derive(Debug, Parser)]
 #[command(name = "vismatch histogram", version, max_term_width = 100)]
-struct HistogramArgs {
+pub(crate) struct HistogramArgs {
     /// The frame.
     input: PathBuf,
     /// The measurement, JSON (`vismatch smooth` reads it).
@@ -296,11 +296,11 @@ struct HistogramArgs {
 /// `vismatch smooth`: each frame's adaptation state from the measurements of a sequence.
 #[derive(Debug, Parser)]
 #[command(name = "vismatch smooth", version, max_term_width = 100)]
-struct SmoothArgs {
+pub(crate) struct SmoothArgs {
     /// The frames' measurements, in frame order.
     #[arg(required = true, num_args = 1..)]
     measurements: Vec<PathBuf>,
-    /// Where each frame's state goes, as DIR/<stem>.json.
+    /// Where each frame's state goes, as DIR/<stem>.json (made when missing).
     #[arg(long, value_name = "DIR")]
     out_dir: PathBuf,
     #[command(flatten)]
@@ -348,9 +348,6 @@ pub(crate) fn main(argv: &[OsString]) -> Result<(), Failure> {
     }
     let Some(a) = parse::<SmoothArgs>(&name, &args)? else { return Ok(()) };
     let model = a.temporal.model().map_err(Failure::Usage)?;
-    if !a.out_dir.is_dir() {
-        return Err(Failure::Output(format!("{}: not a directory", a.out_dir.display())));
-    }
     let files: Vec<AdaptationFile> =
         a.measurements.iter().map(|p| read_file(p, Kind::Measure)).collect::<Result<_, _>>()?;
     let mut seen = std::collections::HashMap::new();
@@ -394,6 +391,7 @@ pub(crate) fn main(argv: &[OsString]) -> Result<(), Failure> {
             pcond_states(&refs, a.temporal.history_weight)?
         }
     };
+    ensure_dir(&a.out_dir)?;
     for s in &states {
         write_file(&a.out_dir.join(format!("{}.json", s.stem)), s)?;
     }
