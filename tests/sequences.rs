@@ -327,16 +327,21 @@ fn doc_block(key: &str) -> String {
 }
 
 /// Runs `script` with bash in `dir`, the built `vismatch` first on PATH, with `env`.
-fn bash(dir: &Path, script: &str, env: &[(&str, String)]) {
+fn bash_run(dir: &Path, script: &str, env: &[(&str, String)]) -> std::process::Output {
     let exe = Path::new(env!("CARGO_BIN_EXE_vismatch"));
     let path = std::env::var("PATH").unwrap_or_default();
-    let o = std::process::Command::new("bash")
+    std::process::Command::new("bash")
         .args(["-euo", "pipefail", "-c", script])
         .current_dir(dir)
         .env("PATH", format!("{}:{path}", exe.parent().unwrap().display()))
         .envs(env.iter().map(|(k, v)| (*k, v)))
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+/// [`bash_run`], which must succeed.
+fn bash(dir: &Path, script: &str, env: &[(&str, String)]) {
+    let o = bash_run(dir, script, env);
     assert!(o.status.success(), "{script}\n{}", stderr_of(&o));
 }
 
@@ -380,4 +385,163 @@ fn the_farm_recipes_give_the_same_bytes() {
     }
     bash(dir.path(), &doc_block("PARALLEL"), &[]);
     same_pngs(&seq, &dir.path().join("out"), 5, None);
+}
+
+/// `tests/slurm/cluster.sh`, which starts and stops a private one-node Slurm cluster.
+const CLUSTER_SH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/slurm/cluster.sh");
+
+/// How long the jobs of the Slurm recipe may take, all together.
+const SLURM_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(120);
+
+/// A private one-node Slurm cluster (munged, slurmctld, slurmd), started by
+/// `tests/slurm/cluster.sh` in a temporary folder, stopped when dropped (a failing test too).
+struct SlurmCluster {
+    dir: tempfile::TempDir,
+}
+
+impl SlurmCluster {
+    fn start() -> SlurmCluster {
+        // Under /tmp with a short name: the folder holds munged's unix socket (108 bytes at most).
+        let dir = tempfile::Builder::new().prefix("vslurm").tempdir_in("/tmp").unwrap();
+        let cluster = SlurmCluster { dir };
+        let o = cluster.script("start").unwrap();
+        assert!(o.status.success(), "tests/slurm/cluster.sh start: {}", stderr_of(&o));
+        cluster
+    }
+
+    /// `tests/slurm/cluster.sh VERB DIR` on this cluster's folder.
+    fn script(&self, verb: &str) -> std::io::Result<std::process::Output> {
+        std::process::Command::new("bash").arg(CLUSTER_SH).arg(verb).arg(self.dir.path()).output()
+    }
+
+    fn conf(&self) -> String {
+        self.dir.path().join("slurm.conf").display().to_string()
+    }
+
+    /// A Slurm client command (`squeue`, `scontrol`, ...) on this cluster: its standard output,
+    /// or what went wrong.
+    fn client(&self, args: &[&str]) -> Result<String, String> {
+        let o = std::process::Command::new(args[0])
+            .args(&args[1..])
+            .env("SLURM_CONF", self.conf())
+            .output()
+            .map_err(|e| format!("{args:?}: {e}"))?;
+        if !o.status.success() {
+            return Err(format!("{args:?}: {}", stderr_of(&o)));
+        }
+        Ok(String::from_utf8_lossy(&o.stdout).into_owned())
+    }
+
+    /// The daemons' logs, the queue, every job's record, and the jobs' output files in `work`.
+    fn report(&self, work: &Path) -> String {
+        let o = self.script("logs").unwrap();
+        let mut text = String::from_utf8_lossy(&o.stdout).into_owned();
+        for args in [&["squeue"][..], &["scontrol", "show", "job", "-o"][..]] {
+            let out = self.client(args).unwrap_or_else(|e| e);
+            text += &format!("----- {}\n{out}\n", args.join(" "));
+        }
+        let mut outs: Vec<_> = std::fs::read_dir(work)
+            .unwrap()
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "out"))
+            .collect();
+        outs.sort();
+        for p in outs {
+            let body = std::fs::read_to_string(&p).unwrap_or_default();
+            text += &format!("----- {}\n{body}\n", p.display());
+        }
+        text
+    }
+}
+
+impl Drop for SlurmCluster {
+    fn drop(&mut self) {
+        match self.script("stop") {
+            Ok(o) if o.status.success() => {}
+            Ok(o) => eprintln!("tests/slurm/cluster.sh stop: {}", stderr_of(&o)),
+            Err(e) => eprintln!("tests/slurm/cluster.sh stop: {e}"),
+        }
+    }
+}
+
+/// The Slurm recipe of docs/sequences.md on a real Slurm: `tests/slurm/cluster.sh` starts a
+/// one-node cluster, the two scripts are written from the docs, the submission lines run as
+/// written (the built `vismatch` on PATH, which `--export=ALL` hands the jobs), every job and
+/// array task must complete with exit code 0, and the PNGs are `--sequence`'s bytes. Slurm
+/// comes from apt (slurm-wlm, munge); without it the test says so, and fails under CI.
+#[test]
+fn the_slurm_recipe_runs_on_a_real_slurm() {
+    let check = std::process::Command::new("bash").arg(CLUSTER_SH).arg("check").output().unwrap();
+    if !check.status.success() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install slurm-wlm and munge (apt-get install slurm-wlm munge) for the Slurm \
+             recipe of docs/sequences.md: {}",
+            stderr_of(&check)
+        );
+        eprintln!("SKIPPED: the Slurm recipe on a real Slurm (apt-get install slurm-wlm munge)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let work = dir.path();
+    std::fs::create_dir(work.join("frames")).unwrap();
+    let frames = frames_on_disk(&work.join("frames"), 5);
+    let seq = work.join("seq");
+    let o = sequence_run(&frames, &seq, &[]);
+    assert!(o.status.success(), "{}", stderr_of(&o));
+    // frames.txt names the frames relative to the folder the jobs are submitted from.
+    let list: String = frames
+        .iter()
+        .map(|f| format!("frames/{}\n", f.file_name().unwrap().to_string_lossy()))
+        .collect();
+    std::fs::write(work.join("frames.txt"), list).unwrap();
+    // The scripts as a user copies them from the page: `#!` on their first line, or sbatch
+    // refuses them.
+    for (name, key) in [("frames.sbatch", "SLURM ARRAY"), ("smooth.sbatch", "SLURM SMOOTH")] {
+        let script = doc_block(key).trim().to_string() + "\n";
+        assert!(script.starts_with("#!/bin/bash\n"), "the {key} block starts with #!");
+        std::fs::write(work.join(name), script).unwrap();
+    }
+
+    let started = std::time::Instant::now();
+    let cluster = SlurmCluster::start();
+    let up = started.elapsed();
+    let submit = doc_block("SLURM SUBMIT");
+    let o = bash_run(work, &submit, &[("SLURM_CONF", cluster.conf())]);
+    let submitted = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && submitted.contains("Submitted batch job"),
+        "{submit}\n{submitted}{}\n{}",
+        stderr_of(&o),
+        cluster.report(work)
+    );
+    let client = |args: &[&str]| {
+        cluster.client(args).unwrap_or_else(|e| panic!("{e}\n{}", cluster.report(work)))
+    };
+    while !client(&["squeue", "-h"]).trim().is_empty() {
+        assert!(
+            started.elapsed() < SLURM_TIMEOUT,
+            "the Slurm recipe's jobs have not ended after {SLURM_TIMEOUT:?}\n{}",
+            cluster.report(work)
+        );
+        std::thread::sleep(std::time::Duration::from_millis(250));
+    }
+    // Every job stays in slurmctld's memory (MinJobAge): n measure tasks, smooth, n map tasks.
+    let jobs = client(&["scontrol", "show", "job", "-o"]);
+    let jobs: Vec<&str> = jobs.lines().filter(|l| l.starts_with("JobId=")).collect();
+    assert!(
+        jobs.len() == 2 * frames.len() + 1
+            && jobs
+                .iter()
+                .all(|j| j.contains(" JobState=COMPLETED ") && j.contains(" ExitCode=0:0 ")),
+        "every job of the recipe completes with exit code 0\n{}",
+        cluster.report(work)
+    );
+    eprintln!(
+        "the Slurm recipe: cluster up in {:.1} s, {} jobs done in {:.1} s",
+        up.as_secs_f64(),
+        jobs.len(),
+        (started.elapsed() - up).as_secs_f64()
+    );
+    same_pngs(&seq, &work.join("out"), 5, None);
 }
