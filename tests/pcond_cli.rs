@@ -25,14 +25,6 @@ fn header(path: &Path) -> Vec<String> {
     String::from_utf8_lossy(&bytes[..end]).lines().map(str::to_owned).collect()
 }
 
-/// stderr of a failed run: exactly one line, `vismatch: error: ...`.
-fn one_line_error(out: &std::process::Output) -> String {
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(err.lines().count(), 1, "one line: {err:?}");
-    assert!(err.starts_with("vismatch: error: "), "prefix: {err:?}");
-    err
-}
-
 #[test]
 fn pcond_writes_a_radiance_picture_with_its_command_line() {
     let d = tempfile::tempdir().unwrap();

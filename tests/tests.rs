@@ -10,6 +10,7 @@ mod bad_files;
 mod cli;
 mod corpus;
 mod docs_paths;
+mod fixations;
 mod hard_cases;
 mod hdr;
 mod human;

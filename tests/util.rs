@@ -64,6 +64,14 @@ pub(crate) fn write_hdr(dir: &Path, name: &str, p: &Array3<f32>, view: Option<&s
     path
 }
 
+/// stderr of a failed run: exactly one line, `vismatch: error: ...`.
+pub(crate) fn one_line_error(out: &std::process::Output) -> String {
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(err.lines().count(), 1, "one line: {err:?}");
+    assert!(err.starts_with("vismatch: error: "), "prefix: {err:?}");
+    err
+}
+
 /// The `vismatch` binary as a command.
 pub(crate) fn vismatch() -> assert_cmd::Command {
     assert_cmd::Command::new(env!("CARGO_BIN_EXE_vismatch"))

@@ -289,6 +289,19 @@ pub(crate) struct LowArgs {
     /// whether they are visible, in --explain and the report's "targets").
     #[arg(long, value_name = "FILE.json")]
     pub(crate) targets: Option<PathBuf>,
+    /// Where the viewer looked: a text file of `x y` picture positions, one a line, integers
+    /// in RADIANCE's pixel convention (x from the left, y from the BOTTOM), as `vismatch pcond
+    /// -i SHARE < FILE` reads them; blank lines and # comments are skipped. Each point's
+    /// foveal sample and its eight neighbours join the histogram, --fixation-share of it;
+    /// points outside the picture are dropped.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) fixations: Option<PathBuf>,
+    /// The share of the histogram the --fixations make up, 0 < F <= 1 (1: the fixations
+    /// alone). Default 0.5: where the viewer looked weighs as much as the whole view, so the
+    /// mapping favours it while the rest of the scene still shapes the curve (pcond -i has no
+    /// default).
+    #[arg(long, value_name = "F", requires = "fixations", allow_negative_numbers = true)]
+    pub(crate) fixation_share: Option<f64>,
     /// Bits per channel for PNG (default 8) and TIFF (default 16).
     #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(["8", "16"]))]
     pub(crate) depth: Option<String>,
@@ -522,6 +535,9 @@ pub(crate) struct HiArgs {
     pub(crate) maps: MapPaths,
     /// The targets file.
     pub(crate) targets: Option<PathBuf>,
+    /// The fixations file (`--fixations`); its share is `config.fixations`'s, its points are
+    /// placed in each picture once it is read (`crate::with_fixations`).
+    pub(crate) fixations: Option<FixationsFile>,
     /// The display 8/16-bit outputs are encoded for.
     pub(crate) output_display: OutputDisplay,
     /// The HTML report's path.
@@ -529,6 +545,17 @@ pub(crate) struct HiArgs {
     /// The effect maps' folder.
     pub(crate) effect_maps: Option<PathBuf>,
 }
+
+/// `--fixations FILE`: the file, and its `x y` positions (RADIANCE's convention) once read,
+/// before any work (`crate::execute`); empty until then.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct FixationsFile {
+    pub(crate) path: PathBuf,
+    pub(crate) positions: Vec<(i64, i64)>,
+}
+
+/// `--fixation-share`'s default: see its help.
+pub(crate) const DEFAULT_FIXATION_SHARE: f64 = 0.5;
 
 /// Where the visibility maps go (`--visibility`, `--visibility-loss`, `--falsecolor`).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -721,7 +748,21 @@ impl LowArgs {
                 "--adaptation maps one frame (-o OUTPUT); --sequence computes its own".to_string()
             );
         }
-        let config = self.op.config()?;
+        let mut config = self.op.config()?;
+        if let Some(path) = &self.fixations {
+            if self.sequence || self.adaptation.is_some() {
+                return Err("--fixations share a picture's own histogram: not with --sequence or \
+                            --adaptation, whose histograms come from the sequence"
+                    .to_string());
+            }
+            if is_std_stream(path) {
+                return Err("--fixations names a file, not standard input (-)".to_string());
+            }
+            // The share is checked now, with its range; the points come with each picture.
+            let share = self.fixation_share.unwrap_or(DEFAULT_FIXATION_SHARE);
+            config.fixations = Some(vismatch_pipeline::Fixations { share, points: Vec::new() });
+            config.validate().map_err(|e| format!("--fixation-share: {e}"))?;
+        }
         let out = self.op.output_display();
         let hdr_signal = out.transfer != vismatch_io::transfer::Transfer::Srgb;
         if hdr_signal && matches!(format, OutputFormat::Jpeg | OutputFormat::Tiff) {
@@ -765,6 +806,7 @@ impl LowArgs {
             ext: self.ext.trim_start_matches('.').to_string(),
             maps,
             targets: self.targets,
+            fixations: self.fixations.map(|path| FixationsFile { path, positions: Vec::new() }),
             output_display: self.op.output_display(),
             report: self.report,
             effect_maps: self.effect_maps,

@@ -249,6 +249,54 @@ fn read_targets(path: &Path) -> Result<Vec<NamedRect>, Failure> {
     Ok(targets)
 }
 
+/// Most bytes read from a `--fixations` file (64 MiB: millions of points, as `vismatch pcond`
+/// reads from standard input).
+const MAX_FIXATION_BYTES: u64 = 64 << 20;
+
+/// Reads a `--fixations` file and checks its syntax ([`vismatch_pipeline::Fixations::parse_positions`],
+/// the parser of `vismatch pcond -i` too): its `x y` positions, or the input error naming the
+/// file (and the line).
+fn read_fixations(path: &Path) -> Result<Vec<(i64, i64)>, Failure> {
+    use std::io::Read;
+    let bad = |why: String| Failure::Input(format!("{}: {why}", path.display()));
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_FIXATION_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| bad(format!("cannot read: {e}")))?;
+    if bytes.len() as u64 > MAX_FIXATION_BYTES {
+        return Err(bad(format!("more than {MAX_FIXATION_BYTES} bytes of fixation data")));
+    }
+    let text = String::from_utf8(bytes)
+        .map_err(|_| bad("not text (expected x y pixel positions, one a line)".to_string()))?;
+    vismatch_pipeline::Fixations::parse_positions(&text).map_err(|e| bad(e.to_string()))
+}
+
+/// `config` with the `--fixations` of `hi` placed in a `width` × `height` picture (those
+/// outside dropped); `config` itself without them. A file with no point inside the picture
+/// leaves the picture's histogram alone, with a warning that names it.
+fn with_fixations(
+    hi: &HiArgs,
+    config: &vismatch_pipeline::Config,
+    (width, height): (usize, usize),
+    input: &str,
+) -> Option<vismatch_pipeline::Config> {
+    let file = hi.fixations.as_ref()?;
+    let mut config = config.clone();
+    let points = vismatch_pipeline::Fixations::in_picture(&file.positions, width, height);
+    if points.is_empty() {
+        eprintln!(
+            "vismatch: warning: {input}: none of the {} fixations of {} is inside the {width}x\
+             {height} picture: its histogram alone",
+            file.positions.len(),
+            file.path.display()
+        );
+    }
+    if let Some(f) = &mut config.fixations {
+        f.points = points;
+    }
+    Some(config)
+}
+
 /// The configuration with the visibility analysis `hi` asks for.
 fn with_visibility(hi: &HiArgs) -> Result<vismatch_pipeline::Config, Failure> {
     let mut config = hi.config.clone();
@@ -261,7 +309,15 @@ fn with_visibility(hi: &HiArgs) -> Result<vismatch_pipeline::Config, Failure> {
 
 fn execute(hi: &HiArgs, command_line: &str) -> Result<(), Failure> {
     let config = with_visibility(hi)?;
-    let hi = &HiArgs { config, ..hi.clone() };
+    // The fixations' syntax is checked before any work; their points are placed in each
+    // picture once it is read (`render`).
+    let fixations = match &hi.fixations {
+        Some(f) => {
+            Some(args::FixationsFile { path: f.path.clone(), positions: read_fixations(&f.path)? })
+        }
+        None => None,
+    };
+    let hi = &HiArgs { config, fixations, ..hi.clone() };
     match &hi.dest {
         Dest::Dir(dir) => batch::run(hi, dir, command_line),
         Dest::File(_) | Dest::Stdout => {
@@ -360,6 +416,8 @@ pub(crate) fn render(
     let input = shown(frame.input);
     let pic = read_input(frame.input, &hi.read)?;
     let read_ms = ms_since(t);
+    let placed = with_fixations(hi, config, (pic.width(), pic.height()), &input);
+    let config = placed.as_ref().unwrap_or(config);
     // The report's input preview, before the run maps the pixels in place.
     let preview = hi.report.as_ref().map(|_| vismatch_report::shrink(pic.pixels.view()));
     let spinner = Spinner::start(&input, hi.batch.quiet || matches!(hi.dest, Dest::Dir(_)));

@@ -500,27 +500,11 @@ fn read_stdin() -> Result<String, String> {
     String::from_utf8(buf).map_err(|_| "not text".to_string())
 }
 
-/// pcond's fixation list (pcond3.c `getfixations`): integer pairs `x y`, in
-/// RADIANCE picture coordinates (x from the left, y from the bottom; the
-/// image location of a pixel is `((x+.5)/width, (y+.5)/height)`), converted to
-/// (column from the left, row from the top). Points outside the picture are
-/// dropped (pcond keeps the in-picture neighbours of a point just outside).
-fn parse_fixations(text: &str, width: usize, height: usize) -> Result<Vec<(usize, usize)>, String> {
-    let values: Vec<i64> = text
-        .split_whitespace()
-        .map(|t| t.parse::<i64>().map_err(|_| format!("fixation data: '{t}' is not an integer")))
-        .collect::<Result<_, _>>()?;
-    if !values.len().is_multiple_of(2) {
-        return Err(format!("fixation data: {} values, expected x y pairs", values.len()));
-    }
-    Ok(values
-        .chunks_exact(2)
-        .filter_map(|p| {
-            let x = usize::try_from(p[0]).ok().filter(|&x| x < width)?;
-            let y = usize::try_from(p[1]).ok().filter(|&y| y < height)?;
-            Some((x, height - 1 - y))
-        })
-        .collect())
+/// pcond's fixation list (pcond3.c `getfixations`): `x y` picture positions in RADIANCE's
+/// convention, by [`Fixations::parse_positions`], the parser the main command's `--fixations`
+/// uses too; [`Fixations::in_picture`] places them once the picture is read.
+fn parse_fixations(text: &str) -> Result<Vec<(i64, i64)>, String> {
+    Fixations::parse_positions(text).map_err(|e| format!("fixation data: {e}"))
 }
 
 /// pcond's precomputed histogram (pcond3.c `gethisto`): at least two
@@ -594,23 +578,27 @@ fn execute(hi: &PcondHi) -> Result<(), Failure> {
         check_output_dir(p)?;
     }
     let input = shown(&hi.input);
-    let pic = read_input(&hi.input, &hi.read)?;
     let mut config = hi.config.clone();
     let stdin_err = |e: String| Failure::Input(format!("<stdin>: {e}"));
-    match hi.stdin {
-        StdinData::Nothing => {}
+    // Standard input's data first (the picture never comes from there with -i or -I), so bad
+    // data are reported before any work.
+    let positions = match hi.stdin {
+        StdinData::Nothing => None,
         StdinData::Fixations(share) => {
-            let points =
-                parse_fixations(&read_stdin().map_err(stdin_err)?, pic.width(), pic.height())
-                    .map_err(stdin_err)?;
-            // No fixation in the picture: the picture's histogram alone (pcond
-            // does the same for shares below 1).
-            config.fixations = (!points.is_empty()).then_some(Fixations { share, points });
+            Some((share, parse_fixations(&read_stdin().map_err(stdin_err)?).map_err(stdin_err)?))
         }
         StdinData::Histogram => {
             config.precomputed_histogram =
                 Some(parse_histogram(&read_stdin().map_err(stdin_err)?).map_err(stdin_err)?);
+            None
         }
+    };
+    let pic = read_input(&hi.input, &hi.read)?;
+    if let Some((share, positions)) = positions {
+        let points = Fixations::in_picture(&positions, pic.width(), pic.height());
+        // No fixation in the picture: the picture's histogram alone (pcond does the same for
+        // shares below 1).
+        config.fixations = (!points.is_empty()).then_some(Fixations { share, points });
     }
     // pcond's header: the input's lines (less FORMAT, PRIMARIES and
     // EXPOSURE), then its command line, PRIMARIES, EXPOSURE.
@@ -858,12 +846,20 @@ mod tests {
 
     #[test]
     fn fixations_use_radiance_picture_coordinates() {
+        let parse_fixations = |text: &str, w: usize, h: usize| {
+            parse_fixations(text).map(|p| Fixations::in_picture(&p, w, h))
+        };
         let pts = parse_fixations("0 0\n9 4  3 2\n-1 2 10 0 0 5", 10, 5).unwrap();
         // y counts from the bottom: (0, 0) is the bottom-left pixel.
         assert_eq!(pts, vec![(0, 4), (9, 0), (3, 2)], "converted, outside points dropped");
         assert!(parse_fixations("1 2 3", 10, 5).unwrap_err().contains("pairs"), "odd");
-        assert!(parse_fixations("1 2.5", 10, 5).unwrap_err().contains("integer"), "float");
+        let e = parse_fixations("1 2\n# a note\n\n1 2.5", 10, 5).unwrap_err();
+        assert_eq!(
+            e, "fixation data: line 4: '2.5' is not an integer (expected x y pixel positions)",
+            "a float, on its line"
+        );
         assert_eq!(parse_fixations("", 10, 5), Ok(vec![]), "empty");
+        assert_eq!(parse_fixations("1 1 # x y\n", 10, 5), Ok(vec![(1, 3)]), "a comment");
     }
 
     #[test]

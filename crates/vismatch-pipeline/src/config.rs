@@ -152,6 +152,91 @@ pub struct Fixations {
     pub points: Vec<(usize, usize)>,
 }
 
+/// Longest value quoted in a [`FixationError`]: a binary file's "word" can be megabytes long.
+const QUOTED_CHARS: usize = 24;
+
+/// Fixation data that are not `x y` pairs of integers ([`Fixations::parse_positions`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FixationError {
+    /// A value that is not an integer.
+    #[error("line {line}: '{value}' is not an integer (expected x y pixel positions)")]
+    NotInteger {
+        /// The line it is on, from 1.
+        line: usize,
+        /// The value, cut to 24 characters.
+        value: String,
+    },
+    /// An odd number of values: the last has no partner.
+    #[error("line {line}: {count} values, expected x y pairs ('{value}' has no y)")]
+    Unpaired {
+        /// The line of the last value, from 1.
+        line: usize,
+        /// How many values there are.
+        count: usize,
+        /// The last value.
+        value: String,
+    },
+}
+
+impl Fixations {
+    /// Reads fixation data as pcond's `-i` does (pcond3.c `getfixations`): integers taken in
+    /// `x y` pairs, one pair a line by convention but, as pcond's `fscanf`, whatever the line
+    /// breaks (`x1 y1 x2 y2` on one line is two points). Blank lines and `#` comments (to the
+    /// end of the line; pcond has none) are skipped, so a file can say where it came from.
+    /// The positions are RADIANCE's: x from the left, y from the BOTTOM; [`Fixations::in_picture`]
+    /// places them once the picture's size is known. One parser for both front ends
+    /// (`vismatch pcond -i F < FILE` and `vismatch --fixations FILE`), so a file means the same
+    /// to each.
+    ///
+    /// ```
+    /// use vismatch_pipeline::Fixations;
+    ///
+    /// let pos = Fixations::parse_positions("# eye tracker, session 3\n10 4\n\n0 0 9 4\n")?;
+    /// assert_eq!(pos, vec![(10, 4), (0, 0), (9, 4)]);
+    /// let e = Fixations::parse_positions("1 2\n3 x\n").unwrap_err();
+    /// assert_eq!(e.to_string(), "line 2: 'x' is not an integer (expected x y pixel positions)");
+    /// # Ok::<(), vismatch_pipeline::FixationError>(())
+    /// ```
+    pub fn parse_positions(text: &str) -> Result<Vec<(i64, i64)>, FixationError> {
+        let quoted = |t: &str| t.chars().take(QUOTED_CHARS).collect::<String>();
+        let mut values: Vec<(i64, usize, &str)> = Vec::new();
+        for (k, line) in text.lines().enumerate() {
+            let data = line.split('#').next().unwrap_or("");
+            for t in data.split_whitespace() {
+                let v = t
+                    .parse::<i64>()
+                    .map_err(|_| FixationError::NotInteger { line: k + 1, value: quoted(t) })?;
+                values.push((v, k + 1, t));
+            }
+        }
+        if let (true, Some(&(_, line, t))) = (!values.len().is_multiple_of(2), values.last()) {
+            return Err(FixationError::Unpaired { line, count: values.len(), value: quoted(t) });
+        }
+        Ok(values.chunks_exact(2).map(|p| (p[0].0, p[1].0)).collect())
+    }
+
+    /// The positions of [`Fixations::parse_positions`] that fall inside a `width` × `height`
+    /// picture, as [`Fixations::points`] takes them (column from the left, row from the top:
+    /// RADIANCE's pixel `(x, y)` is at `((x+.5)/width, (y+.5)/height)` from the bottom left).
+    /// Positions outside are dropped, as pcond drops them (pcond keeps the in-picture
+    /// neighbours of a point just outside; here a point counts only inside).
+    pub fn in_picture(
+        positions: &[(i64, i64)],
+        width: usize,
+        height: usize,
+    ) -> Vec<(usize, usize)> {
+        positions
+            .iter()
+            .filter_map(|&(x, y)| {
+                let x = usize::try_from(x).ok().filter(|&x| x < width)?;
+                let y = usize::try_from(y).ok().filter(|&y| y < height)?;
+                Some((x, height - 1 - y))
+            })
+            .collect()
+    }
+}
+
 /// Everything that decides how a picture is mapped.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {

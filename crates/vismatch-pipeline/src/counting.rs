@@ -187,8 +187,8 @@ fn sample_weights(fw: usize, fh: usize, center_weighted: bool) -> Vec<f64> {
 
 /// The foveal cells a list of fixation points covers: each point's own cell
 /// and its eight neighbours (pcond's `getfixations`), each cell once, in a
-/// fixed order.
-fn fixation_cells(
+/// fixed order. (Also what the report counts: `crate::report::FixationsReport::cells`.)
+pub(crate) fn fixation_cells(
     points: &[(usize, usize)],
     w: usize,
     h: usize,

@@ -65,8 +65,8 @@ mod veil;
 pub mod visibility;
 
 pub use config::{
-    CeilingRule, Compat, Config, ConfigError, Contrast, Effect, Fixations, VeilModel, VeilNormRule,
-    CIE_DEFAULT_AGE, DEFAULT_VEIL_OPENING, PCOND_VEIL_OPENING,
+    CeilingRule, Compat, Config, ConfigError, Contrast, Effect, FixationError, Fixations,
+    VeilModel, VeilNormRule, CIE_DEFAULT_AGE, DEFAULT_VEIL_OPENING, PCOND_VEIL_OPENING,
 };
 pub use error::PipelineError;
 pub use map_pass::{map_picture, Pending};

@@ -37,6 +37,10 @@ pub struct Report {
     /// The named targets' visibility (`--targets`), when asked for.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub targets: Vec<crate::visibility::TargetReport>,
+    /// The fixations that shared the histogram (`--fixations`, pcond `-i`), when given; absent
+    /// otherwise, so a report without them is the same as before they existed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fixations: Option<FixationsReport>,
     /// How `auto` decided, in words ([`crate::rules::Rules::auto_rule`]).
     #[serde(skip)]
     pub auto_rule: String,
@@ -115,6 +119,18 @@ pub struct LuminanceReport {
     pub nonfinite_pixels: u64,
     /// Pixels with a negative channel (set to 0).
     pub negative_pixels: u64,
+}
+
+/// The fixations that shared the histogram ([`crate::Fixations`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FixationsReport {
+    /// Fixation points inside the picture (those outside were dropped before the run).
+    pub points: usize,
+    /// Foveal samples they cover, each point's and its eight neighbours', each once: what the
+    /// histogram counts for them.
+    pub cells: usize,
+    /// The share of the histogram they make up (none when `cells` is 0).
+    pub share: f64,
 }
 
 /// Foveal grid size.
@@ -266,6 +282,12 @@ impl Report {
                 threshold_factor: threshold_factor(config),
             },
             targets: Vec::new(),
+            fixations: config.fixations.as_ref().map(|f| {
+                let (fw, fh) = plan.fovea_size;
+                let cells =
+                    crate::counting::fixation_cells(&f.points, plan.width, plan.height, fw, fh);
+                FixationsReport { points: f.points.len(), cells: cells.len(), share: f.share }
+            }),
             auto_rule,
         }
     }
@@ -291,6 +313,17 @@ impl Report {
         let analysis =
             self.timings_ms.analysis.map_or(String::new(), |t| format!("; analysis {t:.1} ms"));
         lines.push(format!("plan: {} ({rule}{analysis})", self.effects.summary()));
+        if let Some(f) = &self.fixations {
+            lines.push(if f.cells == 0 {
+                "fixations: none inside the picture: its histogram alone".to_string()
+            } else {
+                format!(
+                    "fixations: {} points in the picture ({} foveal samples with their \
+                     neighbours), share {} of the histogram",
+                    f.points, f.cells, f.share
+                )
+            });
+        }
         lines.extend(self.decisions.iter().cloned());
         for t in &self.targets {
             let yes = |v: bool| if v { "visible" } else { "not visible" };
