@@ -16,6 +16,8 @@ cd "$repo"
 cargo build --release --bin vismatch --example auto_effects >&2
 table=$(mktemp)
 trap 'rm -f "$table"' EXIT
+before=$(cut -d' ' -f1-3 /proc/loadavg)
 target/release/examples/auto_effects "${pics[@]}" > "$table"
 python3 "$here/replace_table.py" "$doc" "$table"
+"$here/stamp.sh" "$doc" "$before" tests/scenes/update-auto-doc.sh
 echo "update-auto-doc.sh: $doc updated" >&2

@@ -23,6 +23,7 @@ cd "$repo"
 cargo build --release --bin vismatch --example sequences >&2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+before=$(cut -d' ' -f1-3 /proc/loadavg)
 target/release/examples/sequences docs > "$tmp/tables.md"
 for key in NOISE LAMP STEP; do
 	python3 - "$tmp/tables.md" "$key" > "$tmp/$key.md" <<'PY'
@@ -72,12 +73,8 @@ read -r _ mem10 < <(measure $(ls "$tmp"/long/*.hdr | head -n 10) --out-dir "$tmp
 read -r seqn memn < <(measure "$tmp"/long/*.hdr --out-dir "$tmp/out" --sequence)
 rows+="| both, in turns of 250 frames | \`--sequence\` | 10 | | | ${mem10} MiB |"$'\n'
 rows+="| | \`--sequence\` | $frames | ${seqn} s | $(fps "$frames" "$seqn") | ${memn} MiB |"
-cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //')
-load=$(cut -d' ' -f1-3 /proc/loadavg)
 cat > "$tmp/scale.md" <<MD
-Measured by \`tests/scenes/update-sequences-doc.sh\` on $(nproc) cores ($cpu; load average
-$load when it ended, about 1 of it the machine's own at rest), release build, 1024×768 frames
-to 8-bit PNG, default options (\`--jobs 2\`):
+Release build, 1024×768 frames to 8-bit PNG, default options (\`--jobs 2\`):
 
 | frames | run | count | time | frames a second | peak memory |
 |---|---|---|---|---|---|
@@ -90,4 +87,5 @@ stages; a sequence costs no more than its frames on their own (the middle step t
 a millisecond a frame).
 MD
 python3 "$here/replace_table.py" "$doc" "$tmp/scale.md" SCALE
+"$here/stamp.sh" "$doc" "$before" tests/scenes/update-sequences-doc.sh
 echo "update-sequences-doc.sh: $doc updated" >&2

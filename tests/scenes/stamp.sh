@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Writes when, where and at which commit a document's figures were measured into the document,
+# between its `<!-- MEASURED START -->` and `<!-- MEASURED END -->` markers, so a figure never
+# outlives the record of the state it was taken in. Called by the update-*-doc.sh scripts at the
+# end of their measurements:
+#
+#   tests/scenes/stamp.sh DOC "LOAD AVERAGE BEFORE" SCRIPT
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+doc=$1 before=$2 script=$3
+commit=$(git -C "$here" describe --always --dirty=' with uncommitted changes' 2>/dev/null || echo unknown)
+cpu=$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //; s/  */ /g')
+mem=$(awk '/MemTotal/ { printf "%.0f", $2 / 1048576 }' /proc/meminfo)
+after=$(cut -d' ' -f1-3 /proc/loadavg)
+block=$(mktemp)
+trap 'rm -f "$block"' EXIT
+cat > "$block" <<MD
+Measured by \`$script\` on $(date -u '+%Y-%m-%d %H:%M') UTC at commit \`$commit\`, on $(nproc)
+cores ($cpu, $mem GiB); load average (1, 5, 15 min) $before when it started and $after when it
+ended. Compare ratios within a table, not absolute times.
+MD
+python3 "$here/replace_table.py" "$doc" "$block" MEASURED
