@@ -21,7 +21,7 @@
 
 use std::collections::BTreeSet;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Where a path from the root must start to count as one: the repository's top-level folders
 /// (with their `/`) and files.
@@ -31,29 +31,13 @@ const TOP: &str = "crates/ tests/ docs/ benches/ examples/ fuzz/ src/ .ci/ \
 /// Characters of placeholders and globs: a path holding one is illustrative.
 const PLACEHOLDER: &[char] = &['<', '>', '*', '…', '{', '}', '$', '~'];
 
-/// Whether a `.gitignore` in the root or in a folder on the way to `path` (from the root)
-/// ignores it. Enough of the format for this repository: `/anchored` and unanchored names, a
-/// trailing `/`, a leading `*`, comments; negations are not followed.
+/// Whether a `.gitignore` of the repository ignores `path` (from the root), as git would:
+/// the matchers of the `ignore` crate (ripgrep's), one for each `.gitignore` on the way.
 fn ignored(root: &Path, path: &str) -> bool {
-    let parts: Vec<&str> = path.split('/').filter(|p| !p.is_empty() && *p != ".").collect();
-    (0..parts.len()).any(|depth| {
-        let rules = fs::read_to_string(root.join(parts[..depth].join("/")).join(".gitignore"));
-        let rest = &parts[depth..];
-        let name = |pattern: &str, part: &str| match pattern.strip_prefix('*') {
-            Some(suffix) => part.ends_with(suffix),
-            None => part == pattern,
-        };
-        rules.unwrap_or_default().lines().map(str::trim).any(|line| {
-            if line.is_empty() || line.starts_with(['#', '!']) {
-                return false;
-            }
-            let pattern: Vec<&str> = line.trim_matches('/').split('/').collect();
-            if line.starts_with('/') || pattern.len() > 1 {
-                pattern.len() <= rest.len() && pattern.iter().zip(rest).all(|(p, r)| name(p, r))
-            } else {
-                rest.iter().any(|part| name(pattern[0], part))
-            }
-        })
+    let full = root.join(path);
+    full.ancestors().skip(1).take_while(|dir| dir.starts_with(root)).any(|dir| {
+        let (matcher, _) = ignore::gitignore::Gitignore::new(dir.join(".gitignore"));
+        matcher.matched_path_or_any_parents(&full, full.is_dir()).is_ignore()
     })
 }
 
@@ -194,32 +178,28 @@ fn normalise(path: &str) -> Option<String> {
     Some(parts.join("/"))
 }
 
-/// The repository's Markdown files, from the root, outside hidden and ignored folders.
-fn markdown_files(root: &Path, dir: &str, out: &mut Vec<String>) {
-    let mut entries: Vec<PathBuf> = fs::read_dir(root.join(dir))
-        .expect("a folder of the repository can be read")
-        .map(|e| e.expect("a folder entry").path())
+/// The repository's Markdown files, from the root, outside hidden and ignored folders (the
+/// `ignore` crate's walk, which reads every `.gitignore` on the way, in or out of a git
+/// checkout), sorted.
+fn markdown_files(root: &Path) -> Vec<String> {
+    let mut out: Vec<String> = ignore::WalkBuilder::new(root)
+        .require_git(false)
+        .build()
+        .map(|e| e.expect("a file of the repository can be listed"))
+        .filter(|e| e.file_type().is_some_and(|t| t.is_file()))
+        .filter_map(|e| {
+            let rel = e.path().strip_prefix(root).ok()?.to_str()?.to_string();
+            rel.ends_with(".md").then_some(rel)
+        })
         .collect();
-    entries.sort();
-    for entry in entries {
-        let name = entry.file_name().and_then(|n| n.to_str()).expect("UTF-8 file names");
-        let path = if dir.is_empty() { name.to_string() } else { format!("{dir}/{name}") };
-        if name.starts_with('.') || ignored(root, &path) {
-            continue;
-        }
-        if entry.is_dir() {
-            markdown_files(root, &path, out);
-        } else if name.ends_with(".md") {
-            out.push(path);
-        }
-    }
+    out.sort();
+    out
 }
 
 #[test]
 fn docs_name_paths_and_targets_that_exist() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut docs = Vec::new();
-    markdown_files(root, "", &mut docs);
+    let docs = markdown_files(root);
     assert!(docs.iter().any(|d| d == "README.md"), "README.md is among the docs: {docs:?}");
     assert!(docs.iter().any(|d| d.starts_with("docs/")), "docs/*.md are among the docs: {docs:?}");
     let stale: Vec<String> = docs
