@@ -51,14 +51,21 @@ done
 if ((${#missing[@]})); then
 	packages=()
 	for cmd in "${missing[@]}"; do packages+=("${package[$cmd]}"); done
-	sudo=()
-	[[ $(id -u) == 0 ]] || sudo=(sudo -n)
-	if ! { command -v apt-get >/dev/null && "${sudo[@]}" apt-get update -qq >/dev/null &&
+	sudo=() why=""
+	if ! command -v apt-get >/dev/null; then
+		why="no apt-get on this machine"
+	elif [[ $(id -u) != 0 ]]; then
+		sudo=(sudo -n)
+		sudo -n true 2>/dev/null || why="apt-get needs root or password-less sudo"
+	fi
+	if [[ -z $why ]] && ! { "${sudo[@]}" apt-get update -qq >/dev/null &&
 		DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq \
 			"${packages[@]}" >/dev/null; }; then
+		why="apt-get failed (no network?)"
+	fi
+	if [[ -n $why ]]; then
 		for cmd in "${missing[@]}"; do
-			skip "install ${package[$cmd]} with apt-get (root or password-less sudo needed)" \
-				"${serves[$cmd]}"
+			skip "install ${package[$cmd]}: $why" "${serves[$cmd]}"
 		done
 	fi
 fi
