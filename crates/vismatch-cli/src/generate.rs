@@ -60,20 +60,26 @@ fn print(bytes: &[u8]) -> Result<(), Failure> {
     }
 }
 
-/// `vismatch completions SHELL` (`argv[1]` is `completions`).
-pub(crate) fn completions(argv: &[OsString]) -> Result<(), Failure> {
-    let matches = match completions_command().no_binary_name(true).try_get_matches_from(&argv[2..])
-    {
-        Ok(m) => m,
+/// `argv[2..]` parsed by `cmd`: `None` when they asked for help (printed), or the one-line
+/// usage error.
+fn parse_sub(cmd: clap::Command, argv: &[OsString]) -> Result<Option<clap::ArgMatches>, Failure> {
+    let name = cmd.get_name().to_string();
+    match cmd.no_binary_name(true).try_get_matches_from(&argv[2..]) {
+        Ok(m) => Ok(Some(m)),
         Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelp => {
             let _ = e.print();
-            return Ok(());
+            Ok(None)
         }
         Err(e) => {
             let first = crate::one_line(&e.to_string());
-            return Err(Failure::Usage(format!("{first} (see vismatch completions --help)")));
+            Err(Failure::Usage(format!("{first} (see vismatch {name} --help)")))
         }
-    };
+    }
+}
+
+/// `vismatch completions SHELL` (`argv[1]` is `completions`).
+pub(crate) fn completions(argv: &[OsString]) -> Result<(), Failure> {
+    let Some(matches) = parse_sub(completions_command(), argv)? else { return Ok(()) };
     let shell = *matches.get_one::<Shell>("shell").expect("required");
     let mut script = Vec::new();
     clap_complete::generate(shell, &mut command(), "vismatch", &mut script);
@@ -83,13 +89,8 @@ pub(crate) fn completions(argv: &[OsString]) -> Result<(), Failure> {
 /// `vismatch man` (`argv[1]` is `man`): vismatch(1), with a section for each subcommand
 /// (its synopsis, description and options) after the main command's.
 pub(crate) fn man(argv: &[OsString]) -> Result<(), Failure> {
-    if let Err(e) = man_command().no_binary_name(true).try_get_matches_from(&argv[2..]) {
-        if e.kind() == clap::error::ErrorKind::DisplayHelp {
-            let _ = e.print();
-            return Ok(());
-        }
-        let first = crate::one_line(&e.to_string());
-        return Err(Failure::Usage(format!("{first} (see vismatch man --help)")));
+    if parse_sub(man_command(), argv)?.is_none() {
+        return Ok(());
     }
     let root = command();
     let mut page = Vec::new();

@@ -249,25 +249,29 @@ fn read_targets(path: &Path) -> Result<Vec<NamedRect>, Failure> {
     Ok(targets)
 }
 
-/// Most bytes read from a `--fixations` file (64 MiB: millions of points, as `vismatch pcond`
-/// reads from standard input).
-const MAX_FIXATION_BYTES: u64 = 64 << 20;
+/// Most bytes of text read from a fixations file or from standard input (`vismatch pcond -i`,
+/// `-I`): 64 MiB, millions of points, and no more memory whatever the file's size.
+pub(crate) const MAX_TEXT_BYTES: u64 = 64 << 20;
+
+/// At most [`MAX_TEXT_BYTES`] of UTF-8 text from `source`, or what is wrong with it.
+pub(crate) fn read_text(source: impl std::io::Read) -> Result<String, String> {
+    use std::io::Read;
+    let mut buf = Vec::new();
+    source.take(MAX_TEXT_BYTES + 1).read_to_end(&mut buf).map_err(|e| e.to_string())?;
+    if buf.len() as u64 > MAX_TEXT_BYTES {
+        return Err(format!("more than {MAX_TEXT_BYTES} bytes"));
+    }
+    String::from_utf8(buf).map_err(|_| "not text".to_string())
+}
 
 /// Reads a `--fixations` file and checks its syntax ([`vismatch_pipeline::Fixations::parse_positions`],
 /// the parser of `vismatch pcond -i` too): its `x y` positions, or the input error naming the
 /// file (and the line).
 fn read_fixations(path: &Path) -> Result<Vec<(i64, i64)>, Failure> {
-    use std::io::Read;
     let bad = |why: String| Failure::Input(format!("{}: {why}", path.display()));
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_FIXATION_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| bad(format!("cannot read: {e}")))?;
-    if bytes.len() as u64 > MAX_FIXATION_BYTES {
-        return Err(bad(format!("more than {MAX_FIXATION_BYTES} bytes of fixation data")));
-    }
-    let text = String::from_utf8(bytes)
-        .map_err(|_| bad("not text (expected x y pixel positions, one a line)".to_string()))?;
+    let file = std::fs::File::open(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let text = read_text(file)
+        .map_err(|e| bad(format!("{e} (expected x y pixel positions, one a line)")))?;
     vismatch_pipeline::Fixations::parse_positions(&text).map_err(|e| bad(e.to_string()))
 }
 

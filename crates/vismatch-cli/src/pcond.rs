@@ -32,12 +32,12 @@
 
 use crate::args::LowArgs;
 use crate::{
-    broken_pipe, chain, check_output_dir, finish, header_lines, read_input, shown, write_mapping,
-    Failure,
+    broken_pipe, chain, check_output_dir, finish, header_lines, read_input, read_text, shown,
+    write_mapping, Failure,
 };
 use clap::Parser;
 use std::ffi::{OsStr, OsString};
-use std::io::{BufWriter, Read, Write};
+use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use vismatch_io::{write_picture, OutputFormat, Primaries, ReadOptions, WriteOptions};
@@ -52,10 +52,6 @@ inpic|- [outpic|-]";
 
 /// RADIANCE's `FTINY`, pcond's threshold for "zero".
 const FTINY: f64 = 1e-6;
-
-/// Most bytes read from standard input for `-i` or `-I` (64 MiB: millions
-/// of fixations).
-const MAX_STDIN_BYTES: u64 = 64 << 20;
 
 // pcond's `what2do` bits (pcond.h), kept as bits so that toggles and `-h`
 // combine exactly as in pcond.
@@ -486,18 +482,9 @@ impl PcondArgs {
     }
 }
 
-/// Read standard input, at most [`MAX_STDIN_BYTES`].
+/// Read standard input, at most [`crate::MAX_TEXT_BYTES`].
 fn read_stdin() -> Result<String, String> {
-    let mut buf = Vec::new();
-    std::io::stdin()
-        .lock()
-        .take(MAX_STDIN_BYTES + 1)
-        .read_to_end(&mut buf)
-        .map_err(|e| e.to_string())?;
-    if buf.len() as u64 > MAX_STDIN_BYTES {
-        return Err(format!("more than {MAX_STDIN_BYTES} bytes"));
-    }
-    String::from_utf8(buf).map_err(|_| "not text".to_string())
+    read_text(std::io::stdin().lock())
 }
 
 /// pcond's fixation list (pcond3.c `getfixations`): `x y` picture positions in RADIANCE's

@@ -9,6 +9,7 @@ use crate::fovea::FovealImage;
 use crate::pcond_rules;
 use crate::plan::Plan;
 use crate::points::{PcondPointSampler, PCOND_POINTS_PER_FOVEAL_SAMPLE};
+use crate::report::FixationsReport;
 use crate::rules::{Decider, Rules};
 use crate::timing::ms_since;
 use std::time::Instant;
@@ -54,6 +55,13 @@ impl HistogramInputs {
                 .as_ref()
                 .map(|f| (f.share, fixation_cells(&f.points, width, height, fw, fh))),
         }
+    }
+
+    /// The fixations as counted (the report's `"fixations"`): points inside the picture, the
+    /// foveal cells they cover, and their share; `None` without fixations.
+    pub(crate) fn fixations_report(&self, config: &Config) -> Option<FixationsReport> {
+        let (f, (share, cells)) = config.fixations.as_ref().zip(self.fixation_cells.as_ref())?;
+        Some(FixationsReport { points: f.points.len(), cells: cells.len(), share: *share })
     }
 
     /// The same inputs with fresh point samples from `sampler` (its stream continued), as
@@ -187,8 +195,8 @@ fn sample_weights(fw: usize, fh: usize, center_weighted: bool) -> Vec<f64> {
 
 /// The foveal cells a list of fixation points covers: each point's own cell
 /// and its eight neighbours (pcond's `getfixations`), each cell once, in a
-/// fixed order. (Also what the report counts: `crate::report::FixationsReport::cells`.)
-pub(crate) fn fixation_cells(
+/// fixed order.
+fn fixation_cells(
     points: &[(usize, usize)],
     w: usize,
     h: usize,

@@ -282,12 +282,7 @@ impl Report {
                 threshold_factor: threshold_factor(config),
             },
             targets: Vec::new(),
-            fixations: config.fixations.as_ref().map(|f| {
-                let (fw, fh) = plan.fovea_size;
-                let cells =
-                    crate::counting::fixation_cells(&f.points, plan.width, plan.height, fw, fh);
-                FixationsReport { points: f.points.len(), cells: cells.len(), share: f.share }
-            }),
+            fixations: None,
             auto_rule,
         }
     }

@@ -357,7 +357,7 @@ fn assemble(
     let rule = e.rules.auto_rule();
     let (plan, census) = (e.plan, &e.census);
     let veil_fraction = e.rules.veil.veil_fraction;
-    Report::assemble(
+    let mut report = Report::assemble(
         plan,
         config,
         census,
@@ -369,7 +369,10 @@ fn assemble(
         decisions,
         rule,
         veil_fraction,
-    )
+    );
+    // The fixation cells the histogram counted, not counted again.
+    report.fixations = e.counted.inputs.fixations_report(config);
+    report
 }
 
 /// The note on a view that was not given.
