@@ -9,7 +9,6 @@ use crate::fovea::FovealImage;
 use crate::pcond_rules;
 use crate::plan::Plan;
 use crate::points::{PcondPointSampler, PCOND_POINTS_PER_FOVEAL_SAMPLE};
-use crate::report::FixationsReport;
 use crate::rules::{Decider, Rules};
 use crate::timing::ms_since;
 use std::time::Instant;
@@ -57,11 +56,10 @@ impl HistogramInputs {
         }
     }
 
-    /// The fixations as counted (the report's `"fixations"`): points inside the picture, the
-    /// foveal cells they cover, and their share; `None` without fixations.
-    pub(crate) fn fixations_report(&self, config: &Config) -> Option<FixationsReport> {
-        let (f, (share, cells)) = config.fixations.as_ref().zip(self.fixation_cells.as_ref())?;
-        Some(FixationsReport { points: f.points.len(), cells: cells.len(), share: *share })
+    /// How many foveal cells the fixations cover, as counted (the report's `"fixations"`);
+    /// `None` without fixations.
+    pub(crate) fn fixation_cell_count(&self) -> Option<usize> {
+        self.fixation_cells.as_ref().map(|(_, cells)| cells.len())
     }
 
     /// The same inputs with fresh point samples from `sampler` (its stream continued), as

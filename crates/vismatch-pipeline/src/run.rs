@@ -371,7 +371,10 @@ fn assemble(
         veil_fraction,
     );
     // The fixation cells the histogram counted, not counted again.
-    report.fixations = e.counted.inputs.fixations_report(config);
+    let cells = e.counted.inputs.fixation_cell_count();
+    report.fixations = config.fixations.as_ref().zip(cells).map(|(f, cells)| {
+        report::FixationsReport { points: f.points.len(), cells, share: f.share }
+    });
     report
 }
 
